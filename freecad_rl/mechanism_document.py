@@ -22,10 +22,13 @@ import FreeCAD as App
 import Part
 
 from kinematics import RationalMechanism
+from kinematics.bodies import PHYSICAL_DEFAULTS
 from kinematics.physical import dh_frames
 
 from .proxies import FeatureProxy, IconViewProvider, proxy_type
-from .link_geometry import LinkDimensions, link_solid
+from kinematics.bodies import LinkDimensions
+
+from .link_geometry import link_solid
 from .line_model import make_line_model
 
 __all__ = ["make_mechanism", "printable_scale", "mechanism_parts", "find_motion", "proxy_type", "LINK_TYPE", "MOTION_TYPE",
@@ -35,14 +38,6 @@ LINK_TYPE = "RationalLinkages::Link"
 MOTION_TYPE = "RationalLinkages::Motion"
 #: Printable size (mm) of the home configuration's bounding box for scale=None.
 PRINTABLE_SIZE_MM = 150.0
-#: Physical link parameters (mm) and their meaning, in the order of the Design sheet.
-PHYSICAL_DEFAULTS = (
-    ("hub_radius", 8.0, "outer radius of the joint hubs"),
-    ("pin_radius", 3.0, "radius of the joint pins"),
-    ("clearance", 0.25, "radial clearance between pin and bore"),
-    ("axial_gap", 0.5, "axial gap between the two hubs of a joint"),
-    ("arm_radius", 4.0, "radius of the arm between the hubs"),
-)
 LINK_COLORS = [(0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19),
                (0.93, 0.69, 0.13), (0.49, 0.18, 0.56), (0.30, 0.75, 0.93)]
 
@@ -160,7 +155,7 @@ class LinkFeature(FeatureProxy):
 
     def execute(self, obj):
         dim = self.dimensions(obj)
-        key = tuple(getattr(dim, f) for f in LinkDimensions.FIELDS)
+        key = dim.key()
         if key == getattr(self, "_built_key", None) and not obj.Shape.isNull():
             return  # only the placement changed
         try:
@@ -259,11 +254,15 @@ def _tool_frame_shape(length):
     return Part.Compound(edges)
 
 
-def make_mechanism(mechanism, doc=None, scale=None, joint_length=41.0):
+def make_mechanism(mechanism, doc=None, scale=None, joint_length=41.0, collision_free=False,
+                   margin=1.0, progress=None):
     """Build the parametric mechanism document (see module docstring); one undo step.
 
     `scale` in mm per unit of the kinematics (None: the linkage about 150 mm across);
     `joint_length` (mm) refits the joint segments of the physical model (None: keep them).
+    collision_free=True first searches connection points and hub stacking so that every pair
+    of printed parts keeps `margin` mm over the cycle (kinematics.collision_free; progress
+    as there); ValueError when no design at this scale does.
     Returns the Motion driver; its Links, the Design sheet and the Assembly are in the doc.
     """
     if not isinstance(mechanism, RationalMechanism):
@@ -271,6 +270,13 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=41.0):
     if scale is None:
         scale = printable_scale(mechanism)
     design = mechanism.get_design(scale, joint_length)  # validates scale and joint_length
+    if collision_free:
+        from kinematics.collision_free import collision_free_design
+        found = collision_free_design(mechanism, scale, margin=margin,
+                                      joint_length=joint_length, progress=progress)
+        mechanism = RationalMechanism.from_dict(mechanism.to_dict())  # the caller's stays
+        mechanism.set_connection_points(found.connection_points / scale)
+        design = mechanism.get_design(scale, None)
     doc = doc or App.ActiveDocument or App.newDocument("Mechanism")
     doc.openTransaction("Create mechanism")
     try:

@@ -11,6 +11,8 @@ need_apt=()
 command -v freecadcmd >/dev/null 2>&1 || need_apt+=(freecad)
 command -v xvfb-run >/dev/null 2>&1 || need_apt+=(xvfb xauth)
 /usr/bin/python3 -m pip --version >/dev/null 2>&1 || need_apt+=(python3-pip)
+# scipy (the collision-free search): Debian's, built against the release's own numpy
+/usr/bin/python3 -c 'import scipy.optimize' >/dev/null 2>&1 || need_apt+=(python3-scipy)
 if [ ${#need_apt[@]} -gt 0 ]; then
     echo "setup: installing Debian packages: ${need_apt[*]}" >&2
     $sudo_cmd apt-get update -qq >&2

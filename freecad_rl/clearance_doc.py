@@ -1,0 +1,99 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Clearance of a mechanism document's printed parts, and the collision-free search on it.
+
+One source of truth: the parts' capsules come from the dimensions the link features are
+built from (their properties, bound to the Design sheet), placed by the links' home frames
+and the document's kinematics (Motion.MechanismData, Motion.Scale).
+"""
+
+import json
+import math
+
+import numpy as np
+
+from kinematics import RationalMechanism
+from kinematics.bodies import PHYSICAL_DEFAULTS, PhysicalParameters
+from kinematics.clearance import body_model, clearance
+from kinematics.collision_free import collision_free_design
+
+from .mechanism_document import mechanism_parts
+
+__all__ = ["printed_parts", "clearance_report", "make_collision_free", "document_mechanism",
+           "sheet_physical_parameters"]
+
+
+def printed_parts(doc):
+    """Every object of the document's mechanism that is printed: the links, in loop order
+    (joints are part of the links: each link carries the pin of one of its joints)."""
+    _, links, _ = mechanism_parts(doc)
+    return list(links)
+
+
+def document_mechanism(doc, motion=None):
+    """The document's kinematics (RationalMechanism) and scale (mm per unit)."""
+    motion, _, _ = mechanism_parts(doc, motion)
+    try:
+        mechanism = RationalMechanism.from_dict(json.loads(motion.MechanismData))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{motion.Label}: mechanism data is not valid JSON: {exc}") from None
+    return mechanism, float(motion.Scale)
+
+
+def _link_dimensions(links):
+    dims = []
+    for link in links:
+        if not link.isValid():
+            raise ValueError(f"{link.Label} is in error; fix its Design cells first")
+        dims.append(link.Proxy.dimensions(link))
+    return dims
+
+
+def clearance_report(doc, margin=1.0):
+    """Certified clearance of the printed parts over the full cycle (a
+    kinematics.clearance.ClearanceResult): .min_clearance (mm), .lower_bound (mm, proven),
+    .pairs (part labels, min clearance in mm, angle in degrees, interference intervals in
+    degrees), computed from the document's current cells."""
+    motion, links, _ = mechanism_parts(doc)
+    doc.recompute()
+    mechanism, scale = document_mechanism(doc, motion)
+    model = body_model(mechanism, scale, _link_dimensions(links),
+                       labels=[link.Label for link in links])
+    return clearance(mechanism, scale, model, margin=float(margin))
+
+
+def sheet_physical_parameters(sheet):
+    """PhysicalParameters from the Design sheet's cells (mm)."""
+    values = {}
+    for name, _, _ in PHYSICAL_DEFAULTS:
+        value = getattr(sheet.get(name), "Value", sheet.get(name))
+        if isinstance(value, str) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value):
+            raise ValueError(f"Design cell {name} is not a number: {value!r}")
+        values[name] = float(value)
+    return PhysicalParameters(**values)
+
+
+def make_collision_free(doc, margin=1.0, progress=None):
+    """Search connection points and hub stacking so that every pair of printed parts keeps
+    `margin` mm over the cycle (kinematics.collision_free), write them into the Design
+    sheet and the mechanism data, recompute: one undo step.  progress(fraction, text) as for
+    collision_free_design (return False to cancel: SearchCancelled, the document untouched).
+    Returns the CollisionFreeDesign; ValueError (best clearance, a scale that works) when no
+    design at this scale reaches the margin."""
+    from .workflow import connection_points_mm, transaction
+    motion, links, sheet = mechanism_parts(doc)
+    if sheet is None:
+        raise ValueError("the document has no Design spreadsheet")
+    mechanism, scale = document_mechanism(doc, motion)
+    result = collision_free_design(mechanism, scale, sheet_physical_parameters(sheet),
+                                   margin=float(margin), joint_length=None,
+                                   connection_points=connection_points_mm(doc, motion),
+                                   progress=progress)
+    with transaction(doc, "Make collision-free"):
+        for i, (cp0, cp1) in enumerate(result.connection_points):
+            for which, value in ((0, cp0), (1, cp1)):
+                sheet.set(sheet.getCellFromAlias(f"cp{which}_{i}"), f"={value:.9f} mm")
+        doc.recompute()
+        mechanism.set_connection_points(np.asarray(result.connection_points) / scale)
+        motion.MechanismData = json.dumps(mechanism.to_dict())
+    return result
