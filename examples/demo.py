@@ -4,8 +4,10 @@
 1. Algorithm 1 on the Bennett curve of Eq. 2 (curve -> factorization -> mechanism): the joint
    axes and link poses at a few angles;
 2. the four poses of Eq. 4 -> cubic motion (Eq. 5) -> factorization -> 6R linkage;
-3. for both: the design table (DH parameters and connection points, like the paper's Table 1)
-   and the self-collision report of the default physical model;
+3. for both: a collision-free design (kinematics.collision_free: every pair of printed parts
+   1 mm apart over the whole cycle, certified), its design table (DH parameters and
+   connection points, like the paper's Table 1), its clearance report and the line-model
+   check of the same connection points;
 4. for both, in FreeCAD (its GUI under Xvfb, no display needed; examples/render_demo.py):
    the parametric document (Design sheet, links, Assembly, Motion) saved as FCStd, one STL
    and one STEP per link, the design table as CSV, and PNG renders at three angles.
@@ -26,7 +28,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from kinematics import (FactorizationProvider, MotionInterpolation,  # noqa: E402
                         RationalMechanism)
 from kinematics.lines import line_angle, line_distance  # noqa: E402
-from paper import bennett_curve, load_examples  # noqa: E402
+from kinematics.bodies import PhysicalParameters, link_dimensions  # noqa: E402
+from kinematics.clearance import body_model, clearance  # noqa: E402
+from kinematics.collision_free import collision_free_design  # noqa: E402
+from paper import (BENNETT_DEMO_SCALE, SIX_R_DEMO_SCALE, bennett_curve,  # noqa: E402
+                   load_examples)
 
 OUT_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                        "build", "demo")
@@ -42,7 +48,7 @@ def bennett_demo():
     for k, f in enumerate(factors):
         print(f"factorization {k}: h_i =")
         print(np.asarray(f.factor_array(), dtype=float))
-    scale = load_examples()["bennett_eq2"]["table1_scale"]
+    scale = BENNETT_DEMO_SCALE
     for deg in (0.0, 60.0, 121.5, 240.0):
         t = m.t_from_angle(math.radians(deg))
         axes = m.joint_axes(t)
@@ -83,26 +89,43 @@ def six_r_demo():
         err = min(np.abs(tool - p).max(), np.abs(tool + p).max())
         print(f"pose {k}: t = {t}, angle of joint 0 = "
               f"{math.degrees(m.angle_from_t(float(t))):.6f} deg, tool pose error {err:.2e}")
-    report(m, "six_r", 100.0)
+    report(m, "six_r", SIX_R_DEMO_SCALE)
     return m
 
 
 def report(m, name, scale):
-    """Design table, collision report and files of a mechanism."""
-    design = m.get_design(scale)
-    print(f"\ndesign at scale {scale:g} (mm, degrees; joint segments of "
+    """Collision-free design, design table, clearance report and files of a mechanism."""
+    start = time.perf_counter()
+    found = collision_free_design(m, scale)
+    elapsed = time.perf_counter() - start
+    m.set_connection_points(found.connection_points / scale)
+    print(f"\ncollision-free search at scale {scale:g} ({elapsed:.1f} s, "
+          f"{found.evaluations} sampled designs): arms {found.arm_length:.1f} mm in all")
+    design = m.get_design(scale, None)
+    print(f"design at scale {scale:g} (mm, degrees; joint segments of "
           f"{design.joint_length:g} mm):")
     print(design.table())
     start = time.perf_counter()
+    dims = link_dimensions(design.dh, design.connection_points, PhysicalParameters())
+    result = clearance(m, scale, body_model(m, scale, dims), margin=1.0)
+    elapsed = (time.perf_counter() - start) * 1e3
+    print(f"clearance of the printed parts over the cycle ({elapsed:.0f} ms, certified):")
+    print(result.text())
+    for pair in result.pairs:
+        print(f"  {pair.parts[0]}-{pair.parts[1]}: {pair.min_clearance:8.3f} mm at "
+              f"{pair.angle:6.1f} deg")
+    start = time.perf_counter()
     contacts = m.collision_check(records=True)
     elapsed = (time.perf_counter() - start) * 1e3
-    print(f"collision check of the default physical model ({elapsed:.1f} ms): "
+    print(f"line-model check (Eq. 3) of the same connection points ({elapsed:.1f} ms): "
           + ("collision-free" if not contacts else f"{len(contacts)} contact(s)"))
     for rec in contacts:
         (ka, ia), (kb, ib) = rec["segments"]
         print(f"  t = {rec['t']:.9g} (joint 0 at {math.degrees(rec['angle']):.3f} deg): "
               f"{ka} segment {ia} meets {kb} segment {ib} at "
               f"{np.array2string(rec['point'] * scale, precision=3)} mm")
+    if not result.collision_free:
+        raise SystemExit(f"{name}: the collision-free design is not certified")
     path = os.path.join(OUT_DIR, f"{name}.json")
     m.save(path)
     with open(os.path.join(OUT_DIR, f"{name}_design.csv"), "w", encoding="utf-8") as fh:
@@ -139,7 +162,7 @@ def main():
     freecad_demo([{"name": "bennett", "mechanism": os.path.join(OUT_DIR, "bennett.json"),
                    "scale": bennett_scale},
                   {"name": "six_r", "mechanism": os.path.join(OUT_DIR, "six_r.json"),
-                   "scale": None}])
+                   "scale": SIX_R_DEMO_SCALE}])
 
 
 if __name__ == "__main__":

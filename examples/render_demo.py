@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Run inside FreeCAD's GUI by examples/demo.py (under Xvfb).  For each job of RL_DEMO_JOBS
-(JSON list of {name, mechanism (JSON file), scale}): build the parametric document with
-freecad_rl.make_mechanism, save it as FCStd, export STL, STEP and the design CSV, render the
+(JSON list of {name, mechanism (JSON file, with its collision-free connection points),
+scale}): build the parametric document with freecad_rl.make_mechanism (keeping the file's
+connection points), check its clearance from the document's own cells, check that every
+part fits the print bed, save it as FCStd, export STL, STEP and the design CSV, render the
 assembly at three angles of joint 0; write a report to RL_DEMO_OUT/freecad_demo.txt; quit."""
 
 import json
@@ -14,15 +16,29 @@ import FreeCADGui as Gui
 from PySide import QtCore
 
 ANGLES = (0.0, 120.0, 240.0)
+#: The print bed (mm) every part must fit, in its print orientation.
+BED_MM = (220.0, 220.0, 250.0)
 
 
 def run_job(job, out, lines):
     import freecad_rl
+    from freecad_rl.export import print_shape
     from kinematics import RationalMechanism
     m = RationalMechanism.from_saved_file(job["mechanism"])
     name = job["name"]
     doc = App.newDocument(name)
-    motion = freecad_rl.make_mechanism(m, doc, scale=job["scale"])
+    motion = freecad_rl.make_mechanism(m, doc, scale=job["scale"], joint_length=None)
+    report = freecad_rl.clearance_report(doc, margin=1.0)
+    lines.append(f"{name}: clearance of the document's parts: " + report.text())
+    if not report.collision_free:
+        lines.append(f"ERROR: {name} is not collision-free")
+    for part in freecad_rl.printed_parts(doc):
+        box = print_shape(part).BoundBox
+        size = (box.XLength, box.YLength, box.ZLength)
+        fits = all(a <= b for a, b in zip(sorted(size), sorted(BED_MM)))
+        lines.append(f"  {part.Label}: {size[0]:.0f} x {size[1]:.0f} x {size[2]:.0f} mm "
+                     + ("fits" if fits else "ERROR: does not fit") + " the "
+                     + " x ".join(f"{b:.0f}" for b in BED_MM) + " mm bed")
     folder = os.path.join(out, name)
     stl = freecad_rl.export_stl(doc, folder)
     step = freecad_rl.export_step(doc, folder)

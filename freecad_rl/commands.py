@@ -134,6 +134,19 @@ class CollisionCheckCommand(_MechanismPanelCommand):
                            "mechanism to a collision to see the links involved"}
 
 
+class MakeCollisionFreeCommand(_MechanismPanelCommand):
+    PANEL = task_panels.CollisionFreePanel
+    NAME = "Make collision-free"
+
+    def GetResources(self):
+        return {"Pixmap": resources.icon_path("MakeCollisionFree.svg"),
+                "MenuText": "Make collision-free...",
+                "ToolTip": "Search connection points so that every pair of printed parts "
+                           "keeps a margin (mm) over the full cycle, certified; the new "
+                           "Design cells are applied as one undo step and the clearance of "
+                           "every pair is listed"}
+
+
 class EditPhysicalModelCommand(_MechanismPanelCommand):
     PANEL = task_panels.PhysicalModelPanel
     NAME = "Edit physical model"
@@ -261,12 +274,14 @@ COMMANDS = {
     "RL_NewFromPoses": NewFromPosesCommand(),
     "RL_Animate": AnimateCommand(),
     "RL_CollisionCheck": CollisionCheckCommand(),
+    "RL_MakeCollisionFree": MakeCollisionFreeCommand(),
     "RL_EditPhysicalModel": EditPhysicalModelCommand(),
     "RL_Export": ExportCommand(),
 }
 TOOLBAR_COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "Separator",
                     "RL_NewFromPolynomial", "RL_NewFromPoses", "Separator",
-                    "RL_Animate", "RL_CollisionCheck", "RL_EditPhysicalModel", "RL_Export"]
+                    "RL_Animate", "RL_CollisionCheck", "RL_MakeCollisionFree",
+                    "RL_EditPhysicalModel", "RL_Export"]
 MENU_COMMANDS = TOOLBAR_COMMANDS
 
 

@@ -20,11 +20,12 @@ from PySide import QtCore, QtGui
 
 from kinematics import DualQuaternion, FactorizationProvider, RationalMechanism
 
-from . import resources, workflow
+from . import clearance_doc, resources, workflow
 from .mechanism_document import mechanism_parts
 
 __all__ = ["show_error", "show_info", "show_panel", "active_panel", "PolynomialPanel", "PosesPanel",
-           "AnimatePanel", "CollisionPanel", "PhysicalModelPanel", "PathPreview"]
+           "AnimatePanel", "CollisionPanel", "CollisionFreePanel", "PhysicalModelPanel",
+           "PathPreview"]
 
 DEFAULT_JOINT_LENGTH = 41.0
 
@@ -114,6 +115,42 @@ def _status_label():
 def _set_status(label, text, ok):
     label.setText(text)
     label.setStyleSheet("color: #1b5e20;" if ok else "color: #b00020;")
+
+
+class _KeepEnter(QtCore.QObject):
+    """Event filter: Return/Enter in a spin box only takes the typed value (the task view
+    would otherwise press its default button and close the panel)."""
+
+    def __init__(self, box):
+        super().__init__(box)
+        self.box = box
+
+    def eventFilter(self, obj, event):  # noqa: N802 - Qt's name
+        if event.type() == QtCore.QEvent.KeyPress and \
+                event.key() in (QtCore.Qt.Key_Return, QtCore.Qt.Key_Enter):
+            self.box.interpretText()
+            return True
+        return False
+
+
+def _keep_enter(box):
+    """Make Return/Enter in `box` (a spin box) not close the task panel."""
+    keeper = _KeepEnter(box)
+    box.installEventFilter(keeper)
+    box.lineEdit().installEventFilter(keeper)
+    box._keep_enter = keeper  # noqa: SLF001 - keep the filter alive with the box
+    return box
+
+
+def _standard_buttons(*buttons):
+    """An int for getStandardButtons (PySide2 and PySide6 enums)."""
+    out = 0
+    for b in buttons:
+        try:
+            out |= int(b)
+        except TypeError:
+            out |= int(b.value)
+    return out
 
 
 def _debounce(slot, msec=250):
@@ -742,11 +779,122 @@ def _highlight_links(doc, links):
             Gui.Selection.addSelection(link)
 
 
+# --- certified clearance (shared by the collision check and make collision-free) ----------
+
+DEGREE = "\N{DEGREE SIGN}"
+
+
+def _intervals_text(intervals):
+    """Angle spans in degrees, (start, end) with end < start wrapping through 0."""
+    if not intervals:
+        return "\N{EM DASH}"
+    return ", ".join(f"{a:.1f}{DEGREE}\N{EN DASH}{b:.1f}{DEGREE}" for a, b in intervals)
+
+
+def _clearance_summary(report):
+    """(text, ok) of a kinematics.clearance.ClearanceResult for a status label."""
+    if not report.pairs:
+        return "No pairs of printed parts to check.", True
+    ok = report.collision_free
+    first = report.pairs[0]
+    verdict = (f"certified collision-free with a {report.margin:g} mm margin" if ok else
+               f"{len(report.interfering())} pair(s) may come closer than "
+               f"{report.margin:g} mm")
+    return (f"Minimum clearance {report.min_clearance:.3f} mm ({first.parts[0]}\N{EN DASH}"
+            f"{first.parts[1]} at {report.angle:.1f}{DEGREE}); certified lower bound "
+            f"{report.lower_bound:.3f} mm: {verdict}."), ok
+
+
+def _pairs_tree():
+    tree = QtGui.QTreeWidget()
+    tree.setColumnCount(4)
+    tree.setHeaderLabels(["Parts", "Min clearance", "At", "Below margin"])
+    tree.setRootIsDecorated(False)
+    tree.setAlternatingRowColors(True)
+    tree.setUniformRowHeights(True)
+    tree.setMinimumHeight(120)
+    return tree
+
+
+def _fill_pairs(tree, report):
+    """One row per pair of parts (closest first): parts, min clearance (mm), angle (deg),
+    the angle spans below the margin; pairs below the margin in red."""
+    tree.blockSignals(True)
+    tree.clear()
+    for pair in report.pairs:
+        item = QtGui.QTreeWidgetItem([
+            f"{pair.parts[0]} \N{EN DASH} {pair.parts[1]}", f"{pair.min_clearance:.3f} mm",
+            f"{pair.angle:.1f}{DEGREE}", _intervals_text(pair.intervals)])
+        item.setToolTip(0, f"certified: >= {pair.lower_bound:.3f} mm at every angle; closest "
+                           f"capsules {' / '.join(map(str, pair.capsules))}")
+        item.setToolTip(3, _intervals_text(pair.intervals))
+        item.setTextAlignment(1, int(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter))
+        item.setTextAlignment(2, int(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter))
+        if pair.intervals:
+            for col in range(4):
+                item.setForeground(col, QtGui.QBrush(QtGui.QColor("#b00020")))
+        tree.addTopLevelItem(item)
+    for col in range(3):
+        tree.resizeColumnToContents(col)
+    tree.blockSignals(False)
+
+
+def _clearance_canvas():
+    """(Figure, Qt canvas widget) of matplotlib, or (None, reason) when it is missing."""
+    try:
+        from matplotlib.figure import Figure
+        try:  # matplotlib >= 3.5: the Qt binding that is loaded (Qt5 or Qt6)
+            from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg as Canvas
+        except ImportError:
+            from matplotlib.backends.backend_qt5agg import FigureCanvasQTAgg as Canvas
+    except Exception as exc:  # noqa: BLE001 - any import problem: no plot, panel works
+        return None, f"{type(exc).__name__}: {exc}"
+    figure = Figure(figsize=(4.0, 2.6), dpi=90)
+    canvas = Canvas(figure)
+    canvas.setMinimumHeight(230)
+    canvas.setSizePolicy(QtGui.QSizePolicy.Expanding, QtGui.QSizePolicy.Expanding)
+    return figure, canvas
+
+
+def _plot_clearance(figure, report, samples=360):
+    """Minimum clearance of any pair against the driving angle, the margin and the pairs'
+    minima."""
+    figure.clear()
+    ax = figure.add_subplot(111)
+    angles, values = report.profile(samples)
+    ax.plot(angles, values, color="#1f4e79", linewidth=1.5, label="min clearance")
+    ax.axhline(report.margin, color="#b00020", linestyle="--", linewidth=1.2,
+               label=f"margin {report.margin:g} mm")
+    ax.axhline(0.0, color="#555555", linewidth=0.6)
+    below = [(p.angle, p.min_clearance) for p in report.pairs if p.intervals]
+    above = [(p.angle, p.min_clearance) for p in report.pairs if not p.intervals]
+    for points, color in ((above, "#2e7d32"), (below, "#b00020")):
+        if points:
+            ax.plot([a for a, _ in points], [c for _, c in points], "o", color=color,
+                    markersize=4, label="_pair minima")
+    ax.set_xlim(0.0, 360.0)
+    ax.set_xticks(range(0, 361, 60))
+    ax.set_xlabel("driving angle (joint 0) [deg]", fontsize=8)
+    ax.set_ylabel("clearance [mm]", fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title(f"certified >= {report.lower_bound:.2f} mm", fontsize=8)
+    figure.tight_layout(pad=0.4)
+    figure.canvas.draw_idle()
+    return ax
+
+
 class CollisionPanel(_Panel):
     """Self-collisions of the physical model over the full cycle, listed by angle and
     segment pair; choosing one moves the mechanism there and selects the links involved.
-    OK keeps that angle, Cancel restores the original one.  For tests: run_check(),
-    records, show_record(row), accept(), reject()."""
+    Below, the certified clearance of the printed parts (clearance_doc.clearance_report):
+    minimum and certified lower bound, one row per pair of parts (min clearance, angle,
+    spans below the margin; choosing one moves there and selects the two links) and a plot
+    of the minimum clearance against the driving angle with the margin (when matplotlib is
+    installed).  OK keeps that angle, Cancel restores the original one.  For tests:
+    run_check(), records, show_record(row), update_clearance(), clearance, show_pair(row),
+    margin, figure (None without matplotlib), accept(), reject()."""
 
     TITLE = "Collision check"
     ICON = "CollisionCheck.svg"
@@ -775,8 +923,39 @@ class CollisionPanel(_Panel):
         again = QtGui.QPushButton("Check again")
         again.clicked.connect(lambda: self.run_check())
         self.layout.addWidget(again)
+        self._build_clearance_group()
         if run:
             QtCore.QTimer.singleShot(0, self._auto_run)
+
+    def _build_clearance_group(self):
+        self.clearance = None
+        group = QtGui.QGroupBox("Certified clearance of the printed parts")
+        box = QtGui.QVBoxLayout(group)
+        form = QtGui.QFormLayout()
+        self.margin = _keep_enter(_spin(0.0, 100.0, 1.0, 2, " mm", step=0.5))
+        self.margin.setToolTip("Clearance the printed parts should keep; the spans of the "
+                               "cycle where a pair may come closer are listed")
+        form.addRow("Margin", self.margin)
+        box.addLayout(form)
+        self.clearance_status = _status_label()
+        box.addWidget(self.clearance_status)
+        self.pairs = _pairs_tree()
+        self.pairs.currentItemChanged.connect(self._pair_changed)
+        box.addWidget(self.pairs)
+        self.figure, canvas = _clearance_canvas()
+        if self.figure is None:
+            self.canvas = None
+            note = QtGui.QLabel(f"No clearance plot: matplotlib is not available ({canvas}).")
+            note.setWordWrap(True)
+            box.addWidget(note)
+        else:
+            self.canvas = canvas
+            canvas.mpl_connect("button_press_event", self._plot_clicked)
+            canvas.setToolTip("Click to move the mechanism to that angle")
+            box.addWidget(canvas)
+        self.layout.addWidget(group)
+        self.clearance_timer = _debounce(self.update_clearance, 300)
+        self.margin.valueChanged.connect(lambda *_: self.clearance_timer.start())
 
     def _auto_run(self):
         if self.records is None and not self.closed:
@@ -825,7 +1004,72 @@ class CollisionPanel(_Panel):
         else:
             _set_status(self.summary, f"Collision-free over the full cycle (checked in "
                         f"{elapsed * 1e3:.0f} ms)", True)
+        self.update_clearance()
         return records
+
+    def update_clearance(self):
+        """Certified clearance of the printed parts at the margin: summary, pairs, plot.
+        Returns the ClearanceResult (None if it cannot be computed)."""
+        self.clearance_timer.stop()
+        try:
+            report = clearance_doc.clearance_report(self.doc, self.margin.value())
+        except Exception as exc:  # noqa: BLE001 - said in the panel and the report view
+            self.clearance = None
+            self.pairs.clear()
+            if self.figure is not None:
+                self.figure.clear()
+                self.canvas.draw_idle()
+            text = f"No certified clearance: {error_text(exc)}"
+            _set_status(self.clearance_status, text, False)
+            App.Console.PrintError(f"{self.TITLE}: {text}\n")
+            return None
+        self.clearance = report
+        text, ok = _clearance_summary(report)
+        _set_status(self.clearance_status, text, ok)
+        _fill_pairs(self.pairs, report)
+        if self.figure is not None:
+            try:
+                _plot_clearance(self.figure, report)
+            except Exception as exc:  # noqa: BLE001 - the list still works
+                App.Console.PrintWarning(f"{self.TITLE}: no clearance plot ({exc})\n")
+        return report
+
+    def _pair_changed(self, current, _previous=None):
+        row = self.pairs.indexOfTopLevelItem(current) if current is not None else -1
+        if row >= 0:
+            self.show_pair(row)
+
+    def show_pair(self, row):
+        """Move the mechanism to the angle of pair `row`'s minimum clearance and select its
+        two links; returns the links."""
+        pair = self.clearance.pairs[row]
+        if not self._move_to(pair.angle):
+            return []
+        links = []
+        for label in pair.parts:
+            found = self.doc.getObjectsByLabel(label)
+            if found:
+                links.append(found[0])
+        _highlight_links(self.doc, links)
+        item = self.pairs.topLevelItem(row)
+        if self.pairs.currentItem() is not item:
+            self.pairs.blockSignals(True)
+            self.pairs.setCurrentItem(item)
+            self.pairs.blockSignals(False)
+        return links
+
+    def _move_to(self, angle):
+        self.undo.begin()
+        try:
+            workflow.set_angle(self.doc, float(angle) % 360.0)
+        except Exception as exc:  # noqa: BLE001
+            self._error(exc)
+            return False
+        return True
+
+    def _plot_clicked(self, event):
+        if event.inaxes is not None and event.xdata is not None and not self.closed:
+            self._move_to(min(max(float(event.xdata), 0.0), 360.0))
 
     def _row_changed(self, row):
         if row >= 0:
@@ -849,16 +1093,186 @@ class CollisionPanel(_Panel):
         return links
 
     def accept(self):
+        self.clearance_timer.stop()
         self.undo.commit()
         self._close()
         return True
 
     def reject(self):
+        self.clearance_timer.stop()
         self.undo.abort()
         if float(self.motion.Angle) != self.original_angle:
             self.motion.Angle = self.original_angle
         self.doc.recompute()
         Gui.Selection.clearSelection()
+        self._close()
+        return True
+
+
+# --- 4b. make collision-free ------------------------------------------------------------------
+
+class CollisionFreePanel(_Panel):
+    """Search connection points so that every pair of printed parts keeps the margin over
+    the full cycle (clearance_doc.make_collision_free), with a progress bar; the result is
+    written into the Design sheet as one undo step ("Make collision-free") and the panel
+    lists the certified clearance of every pair of parts.  Cancel stops a running search
+    (the document is left as it was) or closes the panel.  For tests: margin, run() (the
+    CollisionFreeDesign, or None), running, cancel(), report (ClearanceResult of the
+    document after a run), pairs, progress, status, reject()."""
+
+    TITLE = "Make collision-free"
+    ICON = "MakeCollisionFree.svg"
+    PROGRESS_STEPS = 1000
+
+    def __init__(self, doc):
+        super().__init__()
+        self.doc = doc
+        self.motion = workflow.find_motion(doc)
+        if self.motion is None:
+            raise ValueError(f"document {doc.Label!r} has no Rational Linkages mechanism")
+        self.running = False
+        self._cancel_requested = False
+        self.result = None
+        self.report = None
+        self.progress_calls = 0
+        intro = QtGui.QLabel("Moves the connection points of the links along their joint "
+                             "axes until every pair of printed parts keeps the margin over "
+                             "the full cycle (certified). The new values go into the Design "
+                             "sheet as one undo step.")
+        intro.setWordWrap(True)
+        self.layout.addWidget(intro)
+        form = QtGui.QFormLayout()
+        self.margin = _keep_enter(_spin(0.0, 100.0, 1.0, 2, " mm", step=0.5))
+        self.margin.setToolTip("Smallest distance every pair of printed parts must keep")
+        form.addRow("Margin", self.margin)
+        self.layout.addLayout(form)
+        buttons = QtGui.QHBoxLayout()
+        self.run_button = QtGui.QPushButton("Run")
+        self.run_button.setAutoDefault(False)
+        self.run_button.setDefault(False)
+        self.run_button.clicked.connect(lambda: self.run())
+        self.cancel_button = QtGui.QPushButton("Cancel")
+        self.cancel_button.setAutoDefault(False)
+        self.cancel_button.setEnabled(False)
+        self.cancel_button.setToolTip("Stop the search; the document stays as it was")
+        self.cancel_button.clicked.connect(lambda: self.cancel())
+        buttons.addWidget(self.run_button)
+        buttons.addWidget(self.cancel_button)
+        self.layout.addLayout(buttons)
+        self.progress = QtGui.QProgressBar()
+        self.progress.setRange(0, self.PROGRESS_STEPS)
+        self.progress.setValue(0)
+        self.layout.addWidget(self.progress)
+        self.step_label = QtGui.QLabel()
+        self.step_label.setWordWrap(True)
+        self.layout.addWidget(self.step_label)
+        self.status = _status_label()
+        self.layout.addWidget(self.status)
+        self.pairs = _pairs_tree()
+        self.pairs.setMinimumHeight(150)
+        self.layout.addWidget(self.pairs)
+        self._show_current()
+
+    def getStandardButtons(self):  # noqa: N802 - FreeCAD's name
+        return _standard_buttons(QtGui.QDialogButtonBox.Close)
+
+    def _show_current(self):
+        """The certified clearance of the document as it is (before a run)."""
+        try:
+            report = clearance_doc.clearance_report(self.doc, self.margin.value())
+        except Exception as exc:  # noqa: BLE001
+            _set_status(self.status, f"Current design: no certified clearance "
+                        f"({error_text(exc)})", False)
+            return None
+        text, ok = _clearance_summary(report)
+        _set_status(self.status, "Current design: " + text, ok)
+        _fill_pairs(self.pairs, report)
+        return report
+
+    def _set_running(self, running):
+        self.running = running
+        self.run_button.setEnabled(not running)
+        self.margin.setEnabled(not running)
+        self.cancel_button.setEnabled(running)
+
+    def _progress(self, fraction, text):
+        """make_collision_free's callback: show the progress, keep the UI live; False when
+        Cancel was pressed (the search stops)."""
+        self.progress_calls += 1
+        if not self.closed:
+            self.progress.setValue(int(round(float(fraction) * self.PROGRESS_STEPS)))
+            self.step_label.setText(str(text))
+        QtGui.QApplication.processEvents()
+        return not self._cancel_requested
+
+    def run(self):
+        """Search with the margin and apply the design; the CollisionFreeDesign, or None
+        (cancelled, or no design: the message is shown)."""
+        from kinematics.collision_free import SearchCancelled
+        if self.running or self.closed:
+            return None
+        self._cancel_requested = False
+        self.result = None
+        self._set_running(True)
+        self.progress.setValue(0)
+        margin = self.margin.value()
+        self.step_label.setText("Searching\N{HORIZONTAL ELLIPSIS}")
+        _set_status(self.status, f"Searching for a design with a {margin:g} mm margin"
+                    "\N{HORIZONTAL ELLIPSIS}", True)
+        QtGui.QApplication.setOverrideCursor(QtCore.Qt.BusyCursor)
+        start = time.perf_counter()
+        try:
+            result = clearance_doc.make_collision_free(self.doc, margin,
+                                                       progress=self._progress)
+        except SearchCancelled:
+            self.progress.setValue(0)
+            self.step_label.setText("Cancelled")
+            _set_status(self.status, "Search cancelled: the document is unchanged.", False)
+            return None
+        except Exception as exc:  # noqa: BLE001 - message box and report view
+            self.progress.setValue(0)
+            self.step_label.setText("No design found")
+            _set_status(self.status, f"No collision-free design: {error_text(exc)}", False)
+            self._error(exc)
+            return None
+        finally:
+            QtGui.QApplication.restoreOverrideCursor()
+            self._set_running(False)
+        elapsed = time.perf_counter() - start
+        self.result = result
+        self.progress.setValue(self.PROGRESS_STEPS)
+        self.step_label.setText(f"Done in {elapsed:.1f} s: applied as one undo step "
+                                "(Edit \N{RIGHTWARDS ARROW} Undo \"Make collision-free\")")
+        try:  # the document's own clearance, from the cells just written
+            report = clearance_doc.clearance_report(self.doc, margin)
+        except Exception as exc:  # noqa: BLE001
+            App.Console.PrintWarning(f"{self.TITLE}: {error_text(exc)}\n")
+            report = result.clearance
+        self.report = report
+        text, ok = _clearance_summary(report)
+        _set_status(self.status, "New design: " + text, ok)
+        _fill_pairs(self.pairs, report)
+        return result
+
+    def cancel(self):
+        """Stop a running search (the callback returns False); True if one was running."""
+        if not self.running:
+            return False
+        self._cancel_requested = True
+        self.step_label.setText("Cancelling\N{HORIZONTAL ELLIPSIS}")
+        return True
+
+    def accept(self):
+        if self.running:
+            return False
+        self._close()
+        return True
+
+    def reject(self):
+        """Cancel: stops a running search (the panel stays open), else closes the panel."""
+        if self.running:
+            self.cancel()
+            return False
         self._close()
         return True
 

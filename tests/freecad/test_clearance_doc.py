@@ -1,0 +1,154 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Collision-free prototypes judged by FreeCAD's own solids (OCC), headless.
+
+Both paper examples are built with make_mechanism(collision_free=True) at make demo's scales;
+at every 2 degrees of the driving joint (and at the clearance report's critical angles) no
+two printed parts share volume (OCC common), and parts that share no joint stay at least
+0.9 x margin apart (OCC distToShape).  Also: the capsules contain the solids they stand for,
+the report reads the document's cells, make_collision_free is one undo step and can be
+cancelled without a trace.
+"""
+
+import itertools
+import json
+
+import numpy as np
+import pytest
+
+import FreeCAD as App
+
+import freecad_rl
+from freecad_rl.workflow import connection_points_mm
+from kinematics.clearance import body_model
+from kinematics.collision_free import SearchCancelled
+from paper import (BENNETT_DEMO_SCALE, SIX_R_DEMO_SCALE, bennett_mechanism,
+                   six_r_mechanism)
+
+MARGIN = 1.0
+
+
+def _built(name, mechanism, scale):
+    doc = App.newDocument(name)
+    motion = freecad_rl.make_mechanism(mechanism, doc, scale=scale, collision_free=True,
+                                       margin=MARGIN)
+    return doc, motion
+
+
+@pytest.fixture(scope="module", params=["bennett", "six_r"])
+def prototype(request):
+    if request.param == "bennett":
+        doc, motion = _built("CFBennett", bennett_mechanism(), BENNETT_DEMO_SCALE)
+    else:
+        doc, motion = _built("CFSixR", six_r_mechanism(), SIX_R_DEMO_SCALE)
+    yield doc, motion
+    App.closeDocument(doc.Name)
+
+
+def _overlaps_and_gaps(doc, motion, angles):
+    """Largest common volume of any two parts (mm^3) and smallest distance of two parts
+    that share no joint (mm), over the angles."""
+    parts = freecad_rl.printed_parts(doc)
+    n = len(parts)
+    worst_volume, worst_gap = 0.0, np.inf
+    for angle in angles:
+        motion.Angle = float(angle)
+        doc.recompute()
+        shapes = [p.Shape for p in parts]
+        for i, j in itertools.combinations(range(n), 2):
+            adjacent = (j - i) % n in (1, n - 1)
+            box_i, box_j = shapes[i].BoundBox, shapes[j].BoundBox
+            grown = App.BoundBox(box_i)
+            grown.enlarge(MARGIN)
+            if not grown.intersect(box_j):
+                continue  # farther apart than the margin: neither overlap nor too close
+            worst_volume = max(worst_volume, shapes[i].common(shapes[j]).Volume)
+            if not adjacent:
+                worst_gap = min(worst_gap, shapes[i].distToShape(shapes[j])[0])
+    return worst_volume, worst_gap
+
+
+def test_solids_never_overlap_over_the_cycle(prototype):
+    doc, motion = prototype
+    report = freecad_rl.clearance_report(doc, margin=MARGIN)
+    assert report.collision_free, report.text()
+    angles = list(range(0, 360, 2)) + [p.angle for p in report.pairs]
+    volume, gap = _overlaps_and_gaps(doc, motion, angles)
+    assert volume < 1e-6, f"parts share {volume} mm^3"
+    assert gap >= 0.9 * MARGIN, f"parts that share no joint come {gap} mm close"
+
+
+def test_capsules_contain_the_solids(prototype):
+    """Every vertex of every link's tessellation lies in one of that link's capsules, so
+    the capsules' clearance can never exceed the solids'."""
+    doc, motion = prototype
+    motion.Angle = 0.0
+    doc.recompute()
+    mechanism, scale = freecad_rl.clearance_doc.document_mechanism(doc)
+    parts = freecad_rl.printed_parts(doc)
+    model = body_model(mechanism, scale, [p.Proxy.dimensions(p) for p in parts])
+    for k, part in enumerate(parts):
+        points, _ = part.Shape.tessellate(0.05)
+        pts = np.array([[v.x, v.y, v.z] for v in points])
+        mine = np.flatnonzero(model.link == k)
+        outside = np.full(len(pts), np.inf)
+        for c in mine:
+            a, b, r = model.start[c], model.end[c], model.radius[c]
+            s = np.clip((pts - a) @ (b - a) / max((b - a) @ (b - a), 1e-300), 0.0, 1.0)
+            dist = np.linalg.norm(pts - (a + s[:, None] * (b - a)), axis=1) - r
+            outside = np.minimum(outside, dist)
+        assert outside.max() <= 1e-6, f"{part.Label}: a point {outside.max()} mm outside"
+
+
+def test_one_source_of_truth(prototype):
+    """The mechanism data holds the sheet's connection points; the report's parts are the
+    printed parts."""
+    doc, motion = prototype
+    data = json.loads(motion.MechanismData)
+    stored = np.array(data["physical_model"]["connection_points"]) * motion.Scale
+    assert np.allclose(stored, connection_points_mm(doc), atol=1e-6)
+    report = freecad_rl.clearance_report(doc, margin=MARGIN)
+    labels = {p.Label for p in freecad_rl.printed_parts(doc)}
+    assert {label for pair in report.pairs for label in pair.parts} == labels
+    n = len(labels)
+    assert len(report.pairs) == n * (n - 1) // 2
+
+
+def test_make_collision_free_is_one_undo_step(doc, bennett):
+    doc.UndoMode = 1
+    freecad_rl.make_mechanism(bennett, doc, scale=BENNETT_DEMO_SCALE)
+    before = connection_points_mm(doc)
+    assert not freecad_rl.clearance_report(doc).collision_free
+    undo_before = doc.UndoCount
+    result = freecad_rl.make_collision_free(doc, margin=MARGIN)
+    assert doc.UndoCount == undo_before + 1
+    after = connection_points_mm(doc)
+    assert np.allclose(after, result.connection_points, atol=1e-6)
+    report = freecad_rl.clearance_report(doc, margin=MARGIN)
+    assert report.collision_free and report.lower_bound >= MARGIN
+    doc.undo()
+    doc.recompute()
+    assert np.allclose(connection_points_mm(doc), before, atol=1e-9)
+
+
+def test_cancelled_search_leaves_the_document(doc, bennett):
+    freecad_rl.make_mechanism(bennett, doc, scale=BENNETT_DEMO_SCALE)
+    before = connection_points_mm(doc)
+    data = freecad_rl.mechanism_parts(doc)[0].MechanismData
+    calls = []
+
+    def progress(fraction, text):
+        calls.append((fraction, text))
+        return len(calls) < 3
+
+    with pytest.raises(SearchCancelled):
+        freecad_rl.make_collision_free(doc, progress=progress)
+    assert len(calls) == 3 and all(0.0 <= f <= 1.0 for f, _ in calls)
+    assert np.array_equal(connection_points_mm(doc), before)
+    assert freecad_rl.mechanism_parts(doc)[0].MechanismData == data
+
+
+def test_no_design_at_a_tiny_scale_says_what_works(doc, bennett):
+    """The document stays without a mechanism; the message names a scale that works."""
+    with pytest.raises(ValueError, match="scale"):
+        freecad_rl.make_mechanism(bennett, doc, scale=40.0, collision_free=True)
+    assert freecad_rl.mechanism_document.find_motion(doc) is None
