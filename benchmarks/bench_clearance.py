@@ -18,7 +18,8 @@ Ours, in this process, on the paper's Bennett (scale BENNETT_DEMO_SCALE) and 6R
 Reference: the combinatorial search of rational-linkages 3.0.1 (PyPI, GPL-3.0),
 `CollisionFreeOptimization(m).optimize("combinatorial_search", ...)`, on the same linkages,
 in a subprocess with the interpreter of benchmarks/.venv-reference (built or reused by
-bench_core.ensure_reference_venv()) and a time cap.  It is only called through its public
+bench_core.ensure_reference_venv(); this script adds scipy, which the reference's search
+imports and declares in its "opt" extra) and a time cap.  It is only called through its public
 API (REFERENCE_PRELUDE, REFERENCE_AXES, REFERENCE_SEARCH); none of its code is copied.  It
 gets the joint length of our designs (41 mm) as its min_joint_segment_length, in its units
 (mm / scale), and the defaults of its RationalMechanism.collision_free_optimization for
@@ -76,6 +77,8 @@ REFERENCE_STEP_LENGTH = 25.0
 REFERENCE_MAX_ITERS = 10
 #: Default time cap (seconds) of each reference search (RL_BENCH_REFERENCE_CAP).
 DEFAULT_CAP = 900.0
+#: The reference's search imports scipy, a requirement of its "opt" extra.
+REFERENCE_SCIPY = "scipy>=1.10.0"
 
 
 # --------------------------------------------------------------------------------------------
@@ -131,6 +134,26 @@ json.dump(out, open(sys.argv[2], "w"))
 #: The reference's progress lines ("--- iteration: i, ... sequence k of n" and "--- joint
 #: search. ... sequence k of n").
 PROGRESS = re.compile(r"^--- (?:iteration: (\d+)|joint search).*sequence (\d+) of (\d+)", re.M)
+
+
+def ensure_reference_scipy(python):
+    """Install REFERENCE_SCIPY into the reference venv if it cannot import scipy (exit 2 if
+    that fails)."""
+    def importable():
+        return subprocess.run([str(python), "-I", "-c", "import scipy.optimize"],
+                              env=_clean_env(), capture_output=True).returncode == 0
+    if importable():
+        return
+    sys.stderr.write(f"bench_clearance: pip install {REFERENCE_SCIPY} into {VENV} (the "
+                     "reference's search needs it) ...\n")
+    res = subprocess.run([str(python), "-m", "pip", "install", "--disable-pip-version-check",
+                          "--quiet", REFERENCE_SCIPY],
+                         env=_clean_env(), capture_output=True, text=True)
+    if res.returncode != 0 or not importable():
+        sys.stderr.write(f"bench_clearance: ERROR: cannot install {REFERENCE_SCIPY} into "
+                         f"{VENV} (exit {res.returncode})\n{res.stdout[-3000:]}\n"
+                         f"{res.stderr[-3000:]}\n")
+        sys.exit(2)
 
 
 def run_reference_capped(python, payload, cap):
@@ -243,6 +266,7 @@ def main(argv=None):
 
     # --- the reference ----------------------------------------------------------------------
     python = ensure_reference_venv()
+    ensure_reference_scipy(python)
     ref = run_reference(python, {"cases": [c["ref"] for c in cases]}, REFERENCE_AXES,
                         "bench_clearance")
     checks = []

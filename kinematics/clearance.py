@@ -12,16 +12,17 @@ bodies is never larger than that of the real solids, because the capsules contai
 
 Certification (why no interval is missed between samples).  c is Lipschitz in theta: seen
 from link a, a point x of link b moves with the joints on a path between them, so its speed
-is at most sum_k |d theta_k / d theta_0| * dist(x, axis k).  Both factors are bounded for the
-whole cycle in closed form: the joint angle of the factor t - h_k satisfies
-t - h_k0 = omega_k cot(theta_k / 2), so d theta_k / d theta_0 is a ratio of two quadratics
-in t whose maximum over the real line (and t = inf) comes from the roots of a quadratic; and
-dist(x, axis k) is at most the length of the chain of common normals and offsets from axis k
-to x, which the rotations of the joints do not change.  A set distance changes at most as
+is at most sum_k |d theta_k / d theta_0| * dist(x, axis k).  Both factors are bounded in
+closed form: the joint angle of the factor t - h_k satisfies t - h_k0 = omega_k cot(theta_k/2),
+so d theta_k / d theta_0 is a ratio of two quadratics in t, smooth in theta on (0, 2 pi),
+whose maximum over an interval of theta is at an end or at one of the (at most two)
+critical points, the roots of a quadratic; and dist(x, axis k) is at most the length of the
+chain of common normals and offsets from axis k to x, which the rotations of the joints do
+not change.  A set distance changes at most as
 fast as the fastest point of the moving set, and that speed bound is convex in x, so its
-maximum over a segment is at an end point.  With L such a bound (the smallest of the four
-ways: either path round the loop, either capsule moving), on an interval of length h with
-end values c0 and c1,
+maximum over a segment is at an end point.  With L such a bound on an interval of length h
+(the smallest of the four ways: either path round the loop, either capsule moving; with the
+joint rates bounded on that interval) and end values c0 and c1,
 
     min c >= (c0 + c1 - L h) / 2.
 
@@ -48,7 +49,7 @@ __all__ = ["CapsuleModel", "ClearancePair", "ClearanceResult", "body_model", "li
            "joint_rate_bounds", "clearance", "GRID_SAMPLES", "DEFAULT_TOL"]
 
 #: Samples of joint 0's angle in the first grid (the bisection adds more where needed).
-GRID_SAMPLES = 64
+GRID_SAMPLES = 32
 #: Samples of the clearance profile (the smallest clearance against the angle, for plots).
 PROFILE_SAMPLES = 360
 #: Accuracy (mm) of the reported minimum clearances.
@@ -172,59 +173,89 @@ def _joint_factor_data(mechanism):
     return [(float(h[0]), float(np.linalg.norm(h[1:4]))) for h in hs]
 
 
+def _rate_ratio(data, k, t):
+    """|d theta_k / d theta_0| at curve parameters t (array; inf allowed)."""
+    a0, w0 = data[0]
+    a, w = data[k]
+    t = np.asarray(t, dtype=float)
+    finite = np.isfinite(t)
+    tt = np.where(finite, t, 0.0)
+    value = (w / w0) * ((tt - a0) ** 2 + w0 ** 2) / ((tt - a) ** 2 + w ** 2)
+    return np.where(finite, value, w / w0)
+
+
+def _rate_critical_points(data, k):
+    """Curve parameters where d/dt of the ratio of joint k vanishes (0 to 2 of them)."""
+    a0, w0 = data[0]
+    a, w = data[k]
+    A, B = w0 * w0, w * w
+    # d/dt [((t-a0)^2 + A) / ((t-a)^2 + B)] = 0  <=>  c2 t^2 + c1 t + c0 = 0
+    c2 = a0 - a
+    c1 = -(a0 - a) * (a0 + a) + (B - A)
+    c0 = (a0 - a) * a0 * a - B * a0 + A * a
+    if abs(c2) > 1e-300:
+        disc = c1 * c1 - 4 * c2 * c0
+        if disc < 0:
+            return []
+        root = math.sqrt(disc)
+        return [(-c1 + root) / (2 * c2), (-c1 - root) / (2 * c2)]
+    return [-c0 / c1] if abs(c1) > 1e-300 else []
+
+
+#: Relative safety added to the closed-form rate bounds (rounding).
+_RATE_SAFETY = 1 + 1e-9
+
+
 def joint_rate_bounds(mechanism):
     """(N,) upper bounds of |d theta_k / d theta_0| over the whole cycle (closed form; see
     the module docstring), joint 0 included (1)."""
     data = _joint_factor_data(mechanism)
-    a0, w0 = data[0]
-
-    def ratio(t, a, w):
-        if math.isinf(t):
-            return w / w0
-        return (w / w0) * ((t - a0) ** 2 + w0 ** 2) / ((t - a) ** 2 + w ** 2)
-
-    out = []
-    for a, w in data:
-        A, B = w0 * w0, w * w
-        # d/dt [((t-a0)^2 + A) / ((t-a)^2 + B)] = 0  <=>  c2 t^2 + c1 t + c0 = 0
-        c2 = a0 - a
-        c1 = -(a0 - a) * (a0 + a) + (B - A)
-        c0 = (a0 - a) * a0 * a - B * a0 + A * a
-        candidates = [math.inf]
-        if abs(c2) > 1e-300:
-            disc = c1 * c1 - 4 * c2 * c0
-            if disc >= 0:
-                root = math.sqrt(disc)
-                candidates += [(-c1 + root) / (2 * c2), (-c1 - root) / (2 * c2)]
-        elif abs(c1) > 1e-300:
-            candidates.append(-c0 / c1)
-        out.append(max(ratio(t, a, w) for t in candidates) * (1 + 1e-9))
-    return np.array(out)
+    return np.array([float(_rate_ratio(data, k, [math.inf] + _rate_critical_points(data, k))
+                           .max()) * _RATE_SAFETY for k in range(len(data))])
 
 
-def _speed_bounds(mechanism, scale, model):
-    """(P,) Lipschitz constants (mm per radian of joint 0) of the clearance of each pair."""
+def _local_rate_bounds(mechanism, data, critical, lo, hi):
+    """(Q, N) upper bounds of |d theta_k / d theta_0| on the angle intervals [lo, hi] of
+    joint 0 (radians, 0 <= lo < hi <= 2 pi): the ratio is a smooth function of the angle on
+    (0, 2 pi), so its maximum is at an end or at a critical point inside."""
+    t_lo = np.where(lo <= 0, np.inf, mechanism.t_from_angle(lo))
+    t_hi = np.where(hi >= 2 * math.pi, np.inf, mechanism.t_from_angle(hi))
+    out = np.empty((len(lo), len(data)))
+    for k in range(len(data)):
+        value = np.maximum(_rate_ratio(data, k, t_lo), _rate_ratio(data, k, t_hi))
+        for tc, theta_c, rc in critical[k]:
+            inside = (lo <= theta_c) & (theta_c <= hi)
+            value = np.where(inside, np.maximum(value, rc), value)
+        out[:, k] = value * _RATE_SAFETY
+    return out
+
+
+def _speed_coefficients(mechanism, scale, model):
+    """(P, 4, 2, N) lever arms (mm): for each capsule pair, each way of bounding (either
+    capsule moving, either path round the loop), each end point of the moving capsule and
+    each joint k, the bound of dist(x, axis k) if joint k is on that path (else 0).  The
+    speed bound for joint rates rho (N,) is min over ways of max over ends of coef . rho."""
     N = mechanism.num_joints
-    rho = joint_rate_bounds(mechanism)
     axes = mechanism.joint_axes()
     f0, f1 = link_frames(axes)
     f0, f1 = f0 * scale, f1 * scale
     a_len = np.linalg.norm(f1 - f0, axis=1)                       # a_l
     d_len = np.linalg.norm(f0 - f1[[(i - 1) % N for i in range(N)]], axis=1)  # |d_l|
+    ends = np.stack([model.start, model.end], axis=1)               # (K, 2, 3)
 
-    def moving_bound(a, b, points):
-        """Speed bound of `points` (of link b) seen from link a, the better path."""
-        best = math.inf
+    def levers(a, b, caps):
+        """(len(caps), 2 paths, 2 ends, N) levers of capsules of link b seen from link a."""
+        points = ends[caps].reshape(-1, 3)
+        out = np.zeros((len(caps), 2, 2, N))
         forward = [(a + k) % N for k in range(1, (b - a) % N + 1)]
         backward = [(a - k) % N for k in range((a - b) % N)]
-        for path, foot, step in ((forward, f0[b], 1), (backward, f1[b], -1)):
-            if not path:
-                continue
+        for w, (path, foot, step) in enumerate(((forward, f0[b], 1), (backward, f1[b], -1))):
             lever = np.linalg.norm(points - foot, axis=1)          # |x - foot on link b|
             # the path's last axis is one of link b's own: the distance to it is constant
             g = axes[b if step == 1 else (b + 1) % N, :3]
             rel = points - foot
-            speed = rho[path[-1]] * np.linalg.norm(rel - np.outer(rel @ g, g), axis=1)
+            out[:, w, :, path[-1]] = np.linalg.norm(rel - np.outer(rel @ g, g),
+                                                    axis=1).reshape(-1, 2)
             for k in path[:-1]:
                 # chain from axis k to link b: forward links k..b-1 (a_l + |d_{l+1}|),
                 # backward links k-1..b+1 (a_l + |d_l|)
@@ -234,21 +265,33 @@ def _speed_bounds(mechanism, scale, model):
                 else:
                     links = [(k - 1 - m) % N for m in range((k - 1 - b) % N)]
                     chain = sum(a_len[l] + d_len[l] for l in links)
-                speed += rho[k] * (chain + lever)
-            best = min(best, float(speed.max()))
-        return best
+                out[:, w, :, k] = (chain + lever).reshape(-1, 2)
+        return out
 
-    cache = {}
-    out = np.empty(len(model.pairs))
-    for p, (i, j) in enumerate(model.pairs):
-        key = (i, j)
-        if key not in cache:
-            a, b = model.link[i], model.link[j]
-            ends_i = np.array([model.start[i], model.end[i]])
-            ends_j = np.array([model.start[j], model.end[j]])
-            cache[key] = min(moving_bound(a, b, ends_j), moving_bound(b, a, ends_i))
-        out[p] = cache[key]
-    return out
+    on_link = [np.flatnonzero(model.link == i) for i in range(N)]
+    table = {}                     # (a, capsule c of another link) -> its levers
+    for a in range(N):
+        for b in range(N):
+            if a != b and len(on_link[b]):
+                for c, v in zip(on_link[b], levers(a, b, on_link[b])):
+                    table[(a, c)] = v
+    return np.array([np.concatenate([table[(model.link[i], j)], table[(model.link[j], i)]])
+                     for i, j in model.pairs])
+
+
+def _bounds_from_rates(coef, rho):
+    """Speed bounds (Q,) from levers coef (Q, 4, 2, N) and joint rates rho (Q, N) or (N,)."""
+    rho = np.asarray(rho)
+    speed = np.einsum("qwek,qk->qwe", coef,
+                      np.broadcast_to(rho, (len(coef), coef.shape[-1])))
+    return speed.max(axis=2).min(axis=1)
+
+
+def _speed_bounds(mechanism, scale, model):
+    """(P,) Lipschitz constants (mm per radian of joint 0) of the clearance of each pair,
+    for the whole cycle."""
+    return _bounds_from_rates(_speed_coefficients(mechanism, scale, model),
+                              joint_rate_bounds(mechanism))
 
 
 def _pose_arrays(mechanism, thetas, scale):
@@ -293,9 +336,10 @@ class _Evaluator:
 
     def at(self, pair_index, thetas):
         """Clearances of pairs pair_index (Q,) at their own angles thetas (Q,)."""
-        rot, v = _pose_arrays(self.mechanism, thetas, self.scale)
+        # bisection points of a common grid: many pairs share an angle
+        unique, cols = np.unique(thetas, return_inverse=True)
+        rot, v = _pose_arrays(self.mechanism, unique, self.scale)
         m = self.model
-        cols = np.arange(len(thetas))
         ends = []
         for caps in (self.ia[pair_index], self.ib[pair_index]):
             r = rot[m.link[caps], cols]
@@ -395,7 +439,10 @@ def clearance(mechanism, scale, model, margin=1.0, tol=DEFAULT_TOL, samples=GRID
     if len(model.pairs) == 0:
         return ClearanceResult(margin, [], None, 0)
     ev = _Evaluator(mechanism, scale, model)
-    lip = _speed_bounds(mechanism, scale, model)
+    coef = _speed_coefficients(mechanism, scale, model)
+    data = _joint_factor_data(mechanism)
+    critical = [[(tc, mechanism.angle_from_t(tc), float(_rate_ratio(data, k, tc)))
+                 for tc in _rate_critical_points(data, k)] for k in range(len(data))]
     thetas = np.linspace(0.0, 2 * math.pi, samples, endpoint=False)
     values = ev.grid(thetas)                                           # (P, M)
     P, M = values.shape
@@ -409,17 +456,30 @@ def clearance(mechanism, scale, model, margin=1.0, tol=DEFAULT_TOL, samples=GRID
     best = values.min(axis=1)
     arg = thetas[values.argmin(axis=1)]
     floor = -ev.radii  # a distance is never negative
+    lip = _bounds_from_rates(coef[pair], _local_rate_bounds(mechanism, data, critical, lo, hi))
+    group = _part_groups(model)          # capsule pair -> pair of parts
+    groups = group.max() + 1
     while True:
         h = hi - lo
-        bound = np.maximum((c_lo + c_hi - lip[pair] * h) / 2, floor[pair])
+        bound = np.maximum((c_lo + c_hi - lip * h) / 2, floor[pair])
         top = np.maximum(c_lo, c_hi)
         overall = best.min()
         low = np.minimum(c_lo, c_hi)
-        # a pair deep in interference needs its minimum less exactly than one near the margin
-        accuracy = tol + 0.25 * np.abs(margin - best)
-        need = (((bound < best[pair] - accuracy[pair]) & (bound < margin + REPORT_WINDOW))
+        # the minimum of each pair of parts (not of each capsule pair) to within an accuracy
+        # that is finer near the margin, where it decides something
+        part_best = np.full(groups, np.inf)
+        np.minimum.at(part_best, group, best)
+        accuracy = tol + 0.25 * np.abs(margin - part_best)
+        target = (part_best - accuracy)[group[pair]]
+        need = (((bound < target) & (bound < margin + REPORT_WINDOW))
                 | (bound < overall - (tol + 0.25 * abs(margin - overall)))
                 | ((bound < margin - tol) & (low >= margin)))        # a dip between samples?
+        if _DEBUG:
+            c1 = (bound < target) & (bound < margin + REPORT_WINDOW)
+            c2 = bound < overall - (tol + 0.25 * abs(margin - overall))
+            c3 = (bound < margin - tol) & (low >= margin)
+            c4 = (low < margin) & (top >= margin) & (h > BOUNDARY_STEP)
+            print("crit", c1.sum(), c2.sum(), c3.sum(), c4.sum())
         need &= h > MIN_STEP
         need |= (low < margin) & (top >= margin) & (h > BOUNDARY_STEP)  # an interval's end
         if not need.any():
@@ -444,12 +504,26 @@ def clearance(mechanism, scale, model, margin=1.0, tol=DEFAULT_TOL, samples=GRID
         c_hi[k] = c_mid
         c_hi = np.concatenate([c_hi, c_hi_new])
         c_lo = np.concatenate([c_lo, c_mid])
-    bound = np.maximum((c_lo + c_hi - lip[pair] * (hi - lo)) / 2, floor[pair])
+        lip = np.concatenate([lip, np.zeros(len(k))])
+        fresh = np.concatenate([k, np.arange(len(lip) - len(k), len(lip))])
+        lip[fresh] = _bounds_from_rates(coef[pair[fresh]], _local_rate_bounds(
+            mechanism, data, critical, lo[fresh], hi[fresh]))
+    bound = np.maximum((c_lo + c_hi - lip * (hi - lo)) / 2, floor[pair])
     pair_bound = np.full(P, np.inf)
     np.minimum.at(pair_bound, pair, bound)
     below = bound < margin
     return ClearanceResult(margin, _by_parts(model, best, arg, pair_bound, pair[below],
                                              lo[below], hi[below]), ev, evaluations)
+
+
+_DEBUG = False  # noqa
+
+
+def _part_groups(model):
+    """(P,) index of the pair of parts of each capsule pair."""
+    keys = {}
+    return np.array([keys.setdefault(tuple(sorted((model.names[i][0], model.names[j][0]))),
+                                     len(keys)) for i, j in model.pairs])
 
 
 def _by_parts(model, best, arg, pair_bound, pair_below, lo_below, hi_below):

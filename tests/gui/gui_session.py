@@ -476,6 +476,7 @@ def collision_panel(checks):
     checks["expected_selection"] = sorted(motion.LinkNames[i] for i in records[0]["links"])
     panel.list.setCurrentRow(1)  # as if the user clicked the second entry
     checks["click_moves"] = abs(float(motion.Angle) - records[1]["angle"]) < 1e-6
+    clearance_checks(checks, panel, doc)
     window_shot("collision_panel.png")
     checks["reject"] = panel.reject()
     checks["cancel_unchanged"] = diff(before, snapshot(doc))
@@ -488,6 +489,194 @@ def collision_panel(checks):
     checks["accept_keeps_angle"] = abs(float(motion.Angle) - records[-1]["angle"]) < 1e-6
     checks["accept_undo_steps"] = doc.UndoCount - undo
     Gui.Selection.clearSelection()
+
+
+def clearance_checks(checks, panel, doc, prefix=""):
+    """The certified clearance part of an open Collision check panel: summary, one row
+    per pair of parts, the plot (profile and margin), a click on a pair."""
+    report = panel.clearance
+    checks[prefix + "clearance_shown"] = report is not None
+    checks[prefix + "clearance_status"] = panel.clearance_status.text()
+    checks[prefix + "pair_rows"] = panel.pairs.topLevelItemCount()
+    checks[prefix + "pairs"] = len(report.pairs)
+    checks[prefix + "pair_parts"] = [list(p.parts) for p in report.pairs]
+    checks[prefix + "lower_bound"] = report.lower_bound
+    checks[prefix + "min_clearance"] = report.min_clearance
+    checks[prefix + "collision_free"] = bool(report.collision_free)
+    checks[prefix + "margin"] = panel.margin.value()
+    rows = []
+    for k in range(panel.pairs.topLevelItemCount()):
+        item = panel.pairs.topLevelItem(k)
+        rows.append([item.text(c) for c in range(4)])
+    checks[prefix + "pair_texts"] = rows
+    checks[prefix + "rows_match"] = all(
+        row[0] == f"{p.parts[0]} \N{EN DASH} {p.parts[1]}"
+        and row[1] == f"{p.min_clearance:.3f} mm" and row[2] == f"{p.angle:.1f}\N{DEGREE SIGN}"
+        and (row[3] == "\N{EM DASH}") == (not p.intervals)
+        for row, p in zip(rows, report.pairs))
+    checks[prefix + "intervals_listed"] = [bool(p.intervals) for p in report.pairs]
+    # the plot: minimum clearance over the cycle and the margin
+    figure = panel.figure
+    checks[prefix + "plot"] = figure is not None and panel.canvas is not None
+    if figure is not None:
+        process_events(0.1)
+        ax = figure.axes[0]
+        lines = {line.get_label(): line for line in ax.get_lines()}
+        profile = lines.get("min clearance")
+        margin_line = [line for label, line in lines.items() if label.startswith("margin")]
+        checks[prefix + "plot_points"] = len(profile.get_xdata()) if profile is not None else 0
+        checks[prefix + "plot_min"] = float(min(profile.get_ydata())) if profile is not None \
+            else None
+        checks[prefix + "plot_margin"] = [float(v) for v in margin_line[0].get_ydata()] \
+            if margin_line else []
+        checks[prefix + "canvas_visible"] = panel.canvas.isVisible() and \
+            panel.canvas.width() > 200 and panel.canvas.height() > 150
+        image = panel.canvas.grab().toImage()
+        colors = {image.pixel(x, y) & 0xFFFFFF for y in range(0, image.height(), 3)
+                  for x in range(0, image.width(), 3)}
+        checks[prefix + "canvas_colors"] = len(colors)
+    # choosing a pair moves to its angle and selects its two links
+    row = 1 if len(report.pairs) > 1 else 0
+    item = panel.pairs.topLevelItem(row)
+    panel.pairs.setCurrentItem(item)  # as if the user clicked it
+    motion = doc.getObject("Motion")
+    checks[prefix + "pair_click_angle"] = abs(float(motion.Angle)
+                                              - report.pairs[row].angle % 360.0) < 1e-6
+    selected = sorted(o.Label for o in Gui.Selection.getSelection("", 1))
+    checks[prefix + "pair_selected"] = selected
+    checks[prefix + "pair_expected"] = sorted(report.pairs[row].parts)
+
+
+def sheet_cells(doc):
+    return snapshot(doc)[doc.getObjectsByLabel("Design")[0].Name]["cells"]
+
+
+def collision_free_command(checks):
+    """Make collision-free on the paper's Bennett (Eq. 2) at 200 mm per unit."""
+    commands = state["commands"]
+    from freecad_rl import clearance_doc, workflow
+    cmd = commands.COMMANDS["RL_MakeCollisionFree"]
+    doc = new_document("CollisionFreeDoc")
+    workflow.make_mechanism_from_polynomials(BENNETT, doc, scale=200.0)
+    motion = doc.getObject("Motion")
+    checks["scale"] = float(motion.Scale)
+    checks["active_with_mechanism"] = bool(cmd.IsActive())
+    before = snapshot(doc)
+    cells_before = sheet_cells(doc)
+    data_before = motion.MechanismData
+    undo = doc.UndoCount
+    checks["initial_collision_free"] = bool(clearance_doc.clearance_report(doc, 1.0)
+                                            .collision_free)
+    panel = cmd.Activated()
+    checks["opened"] = type(panel).__name__
+    checks["dialog_open"] = bool(Gui.Control.activeDialog())
+    checks["is_active_while_open"] = active_states()
+    checks["initial_status"] = panel.status.text()
+    checks["margin_default"] = panel.margin.value()
+    # Enter in the margin box takes the value, the panel stays open
+    edit = panel.margin.lineEdit()
+    edit.setFocus()
+    edit.selectAll()
+    edit.insert("1.5")
+    for key in (QtCore.Qt.Key_Return, QtCore.Qt.Key_Enter):
+        for kind in (QtCore.QEvent.KeyPress, QtCore.QEvent.KeyRelease):
+            QtGui.QApplication.sendEvent(edit, QtGui.QKeyEvent(kind, key,
+                                                               QtCore.Qt.NoModifier))
+    process_events(0.1)
+    checks["enter_keeps_open"] = not panel.closed and bool(Gui.Control.activeDialog()) \
+        and task_panels_active() is panel
+    checks["enter_takes_value"] = panel.margin.value()
+    checks["enter_undo_steps"] = doc.UndoCount - undo
+    panel.margin.setValue(1.0)
+    # Cancel during the search: stopped, the panel stays open, the document unchanged
+    seen = {}
+
+    def press_cancel():
+        seen["running"] = panel.running
+        seen["progress_calls"] = panel.progress_calls
+        seen["reject"] = panel.reject()  # what the task dialog's Cancel/Close calls
+    QtCore.QTimer.singleShot(400, press_cancel)
+    t0 = time.perf_counter()
+    checks["cancel_result"] = panel.run()
+    results["timings"]["cancelled_search_s"] = round(time.perf_counter() - t0, 3)
+    checks["cancel_seen"] = seen
+    checks["cancel_status"] = panel.status.text()
+    checks["cancel_still_open"] = not panel.closed and bool(Gui.Control.activeDialog())
+    checks["cancel_not_running"] = not panel.running and panel.run_button.isEnabled()
+    checks["cancel_cells_unchanged"] = sheet_cells(doc) == cells_before
+    checks["cancel_unchanged"] = diff(before, snapshot(doc))
+    checks["cancel_undo_steps"] = doc.UndoCount - undo
+    # no design: the message only (no traceback), the panel stays, the document unchanged
+    real = clearance_doc.make_collision_free
+
+    def no_design(doc, margin=1.0, progress=None):
+        raise ValueError(f"no collision-free design with a {margin:g} mm margin (test)")
+    clearance_doc.make_collision_free = no_design
+    n_msgs = len(messages)
+    try:
+        checks["error_result"] = panel.run()
+    finally:
+        clearance_doc.make_collision_free = real
+    checks["error_message"] = messages[n_msgs:]
+    checks["error_status"] = panel.status.text()
+    checks["error_still_open"] = not panel.closed
+    checks["error_undo_steps"] = doc.UndoCount - undo
+    # the search: certified collision-free, one undo step
+    panel.progress_calls = 0
+    t0 = time.perf_counter()
+    result = panel.run()
+    results["timings"]["collision_free_search_s"] = round(time.perf_counter() - t0, 3)
+    checks["result"] = type(result).__name__
+    checks["progress_calls"] = panel.progress_calls
+    checks["progress_bar"] = [panel.progress.value(), panel.progress.maximum()]
+    checks["status"] = panel.status.text()
+    report = clearance_doc.clearance_report(doc, 1.0)  # independently of the panel
+    checks["report_lower_bound"] = report.lower_bound
+    checks["report_collision_free"] = bool(report.collision_free)
+    checks["design_lower_bound"] = result.clearance.lower_bound if result is not None else None
+    checks["panel_lower_bound"] = panel.report.lower_bound if panel.report else None
+    checks["pair_rows"] = panel.pairs.topLevelItemCount()
+    checks["pairs"] = len(report.pairs)
+    checks["pair_texts"] = [[panel.pairs.topLevelItem(k).text(c) for c in range(4)]
+                            for k in range(panel.pairs.topLevelItemCount())]
+    checks["pair_rows_match"] = [
+        [f"{p.parts[0]} \N{EN DASH} {p.parts[1]}", f"{p.min_clearance:.3f} mm",
+         f"{p.angle:.1f}\N{DEGREE SIGN}"] for p in report.pairs] == \
+        [row[:3] for row in checks["pair_texts"]]
+    checks["undo_steps"] = doc.UndoCount - undo
+    checks["undo_names"] = list(doc.UndoNames[:doc.UndoCount - undo])
+    cells_after = sheet_cells(doc)
+    checks["changed_cells"] = sorted(k for k in set(cells_before) | set(cells_after)
+                                     if cells_before.get(k) != cells_after.get(k))
+    checks["document_valid"] = all(o.isValid() for o in doc.Objects)
+    window_shot("collision_free_panel.png")
+    checks["close"] = panel.reject()
+    checks["closed"] = panel.closed and not Gui.Control.activeDialog()
+    checks["close_keeps_design"] = sheet_cells(doc) == cells_after
+    # the Collision check panel on the collision-free design
+    check = commands.COMMANDS["RL_CollisionCheck"].Activated()
+    check.run_check()
+    clearance_checks(checks, check, doc, prefix="check_")
+    Gui.ActiveDocument.ActiveView.viewIsometric()
+    Gui.SendMsgToActiveView("ViewFit")
+    window_shot("clearance_panel.png")
+    check.reject()
+    checks["check_undo_steps"] = doc.UndoCount - undo
+    # undo restores the previous Design cells and mechanism data
+    doc.undo()
+    doc.recompute()
+    checks["undo_restores_cells"] = sheet_cells(doc) == cells_before
+    checks["undo_restores_data"] = motion.MechanismData == data_before
+    checks["undo_diff"] = diff(before, snapshot(doc))
+    checks["after_undo_valid"] = all(o.isValid() for o in doc.Objects)
+    App.closeDocument(doc.Name)
+    App.setActiveDocument(state["doc"].Name)
+    Gui.ActiveDocument = Gui.getDocument(state["doc"].Name)
+
+
+def task_panels_active():
+    from freecad_rl import task_panels
+    return task_panels.active_panel()
 
 
 def physical_model_panel(checks):
@@ -593,7 +782,8 @@ def run_command(checks):
     panel.set_polynomials(BENNETT)
     checks["polynomial_accept"] = panel.accept()
     checks["polynomial_undo_steps"] = other.UndoCount
-    for name in ("RL_CollisionCheck", "RL_EditPhysicalModel", "RL_NewFromPoses"):
+    for name in ("RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
+                 "RL_NewFromPoses"):
         Gui.runCommand(name, 0)
         process_events(0.05)
         panel = task_panels.active_panel()
@@ -614,8 +804,8 @@ def final_states(checks):
 
 
 STEPS = [activate, inactive_without_document, open_and_save, polynomial_panel, poses_panel,
-         animate_panel, collision_panel, physical_model_panel, export_command, run_command,
-         final_states]
+         animate_panel, collision_panel, collision_free_command, physical_model_panel,
+         export_command, run_command, final_states]
 
 
 def run():

@@ -49,12 +49,14 @@ def gui_run(tmp_path_factory):
 
 
 STEPS = ["activate", "inactive_without_document", "open_and_save", "polynomial_panel",
-         "poses_panel", "animate_panel", "collision_panel", "physical_model_panel",
-         "export_command", "run_command", "final_states", "done"]
+         "poses_panel", "animate_panel", "collision_panel", "collision_free_command",
+         "physical_model_panel", "export_command", "run_command", "final_states", "done"]
 COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "RL_NewFromPolynomial", "RL_NewFromPoses",
-            "RL_Animate", "RL_CollisionCheck", "RL_EditPhysicalModel", "RL_Export"]
+            "RL_Animate", "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
+            "RL_Export"]
 PANEL_COMMANDS = ["RL_NewFromPolynomial", "RL_NewFromPoses", "RL_Animate",
-                  "RL_CollisionCheck", "RL_EditPhysicalModel", "RL_Export"]
+                  "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
+                  "RL_Export"]
 
 
 def checks(run, step):
@@ -200,6 +202,82 @@ def test_collision_panel(gui_run):
     assert c["accept_undo_steps"] == 1
 
 
+def assert_clearance_shown(c, prefix, collision_free):
+    """The certified clearance part of the Collision check panel (see clearance_checks in
+    gui_session.py)."""
+    p = prefix
+    assert c[p + "clearance_shown"] is True
+    # the four links of the Bennett: 6 pairs, one row each, as the report says
+    assert c[p + "pairs"] == 6 and c[p + "pair_rows"] == 6 and c[p + "rows_match"] is True
+    assert all(len(parts) == 2 and all(x.startswith("Link") for x in parts)
+               for parts in c[p + "pair_parts"])
+    assert "certified lower bound" in c[p + "clearance_status"]
+    assert c[p + "lower_bound"] <= c[p + "min_clearance"] + 1e-9
+    assert c[p + "collision_free"] is collision_free
+    assert any(c[p + "intervals_listed"]) is not collision_free
+    # the plot: the sampled minimum over the cycle and the margin line
+    assert c[p + "plot"] is True
+    assert c[p + "plot_points"] == 360
+    assert c[p + "plot_margin"] and all(v == c[p + "margin"] == 1.0
+                                        for v in c[p + "plot_margin"])
+    assert c[p + "plot_min"] >= c[p + "lower_bound"] - 1e-9
+    assert c[p + "canvas_visible"] is True and c[p + "canvas_colors"] > 20
+    # a click on a pair: the mechanism at its angle, its two links selected
+    assert c[p + "pair_click_angle"] is True
+    assert c[p + "pair_selected"] == c[p + "pair_expected"]
+
+
+def test_collision_panel_shows_the_certified_clearance(gui_run):
+    c = checks(gui_run, "collision_panel")
+    assert_clearance_shown(c, "", collision_free=False)  # the session's mechanism collides
+    assert c["lower_bound"] < 0
+
+
+def test_make_collision_free_command(gui_run):
+    """On the paper's Bennett (Eq. 2) at 200 mm per unit, which collides as built."""
+    c = checks(gui_run, "collision_free_command")
+    assert c["scale"] == 200.0 and c["initial_collision_free"] is False
+    assert c["active_with_mechanism"] is True
+    assert c["opened"] == "CollisionFreePanel" and c["dialog_open"] is True
+    assert all(not c["is_active_while_open"][n] for n in PANEL_COMMANDS)
+    assert c["initial_status"].startswith("Current design: ")
+    assert c["margin_default"] == 1.0
+    # Enter in the margin box takes the value and does not close the panel
+    assert c["enter_keeps_open"] is True and c["enter_takes_value"] == 1.5
+    assert c["enter_undo_steps"] == 0
+    # Cancel while the search runs: it stops, the panel stays, the cells are unchanged
+    assert c["cancel_seen"]["running"] is True and c["cancel_seen"]["progress_calls"] > 0
+    assert c["cancel_seen"]["reject"] is False
+    assert c["cancel_result"] is None and "cancelled" in c["cancel_status"]
+    assert c["cancel_still_open"] is True and c["cancel_not_running"] is True
+    assert c["cancel_cells_unchanged"] is True and c["cancel_unchanged"] == []
+    assert c["cancel_undo_steps"] == 0
+    # no design: the message (no traceback) and the panel stays open
+    assert c["error_result"] is None and c["error_still_open"] is True
+    assert [m[:2] for m in c["error_message"]] == [["error", "Make collision-free"]]
+    assert "no collision-free design" in c["error_message"][0][2]
+    assert "Traceback" not in c["error_message"][0][2]
+    assert c["error_undo_steps"] == 0
+    # the search: certified collision-free with the margin, exactly one undo step
+    assert c["result"] == "CollisionFreeDesign"
+    assert c["progress_calls"] > 0 and c["progress_bar"] == [1000, 1000]
+    assert c["report_collision_free"] is True and c["report_lower_bound"] >= 1.0
+    assert c["design_lower_bound"] >= 1.0
+    assert abs(c["panel_lower_bound"] - c["report_lower_bound"]) < 1e-9
+    assert c["status"].startswith("New design: ") and "collision-free" in c["status"]
+    assert c["pairs"] == 6 and c["pair_rows"] == 6 and c["pair_rows_match"] is True
+    assert c["undo_steps"] == 1 and c["undo_names"] == ["Make collision-free"]
+    assert c["changed_cells"] and c["document_valid"] is True
+    assert c["close"] is True and c["closed"] is True and c["close_keeps_design"] is True
+    # the Collision check panel on the new design: every pair keeps the margin
+    assert_clearance_shown(c, "check_", collision_free=True)
+    assert c["check_lower_bound"] >= 1.0
+    assert c["check_undo_steps"] == 1
+    # undo puts the previous Design cells (and mechanism data) back
+    assert c["undo_restores_cells"] is True and c["undo_restores_data"] is True
+    assert c["after_undo_valid"] is True
+
+
 def test_physical_model_panel(gui_run):
     c = checks(gui_run, "physical_model_panel")
     assert c["rows"] == 4
@@ -239,6 +317,7 @@ def test_commands_run_from_the_command_manager(gui_run):
     assert c["polynomial_opened"] == "PolynomialPanel"
     assert c["polynomial_accept"] is True and c["polynomial_undo_steps"] == 1
     assert c["RL_CollisionCheck_opened"] == "CollisionPanel"
+    assert c["RL_MakeCollisionFree_opened"] == "CollisionFreePanel"
     assert c["RL_EditPhysicalModel_opened"] == "PhysicalModelPanel"
     assert c["RL_NewFromPoses_opened"] == "PosesPanel"
     assert c["other_undo_steps_after_cancels"] == 1
@@ -249,6 +328,7 @@ def test_screenshots_are_not_blank(gui_run):
     names = sorted(os.path.basename(p) for p in shots)
     assert names == sorted(["mechanism_3d.png", "polynomial_panel.png", "poses_panel.png",
                             "animate_panel.png", "collision_panel.png",
+                            "collision_free_panel.png", "clearance_panel.png",
                             "physical_panel.png"])
     for path, stats in shots.items():
         width, height, pixels = read_png(path)

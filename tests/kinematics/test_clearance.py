@@ -40,27 +40,29 @@ EPS = 1e-6              # mm
 
 # --- oracle -----------------------------------------------------------------------------------
 
-def _dot(a, b):
-    return np.einsum("...i,...i->...", a, b)
+def _dot(x, y):
+    """Dot products of component-first arrays (3, ...)."""
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
 
 
-def _point_to_segment(x, a, b):
-    """Distance of points x from segments [a, b] (a == b allowed)."""
+def _point_to_segment2(x, a, b):
+    """Squared distance of points x from segments [a, b] (a == b allowed), component-first."""
     d = b - a
     dd = _dot(d, d)
     w = x - a
-    u = np.where(dd > 0, _dot(w, d) / np.where(dd > 0, dd, 1.0), 0.0)
-    u = np.clip(u, 0.0, 1.0)
-    return np.linalg.norm(w - u[..., None] * d, axis=-1)
+    u = np.clip(_dot(w, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    y = w - u * d
+    return _dot(y, y)
 
 
 def segment_gap(p0, p1, q0, q1):
-    """Exact distance of the segments [p0, p1] and [q0, q1] (vectorised over leading axes).
+    """Exact distance of the segments [p0, p1] and [q0, q1] (arrays (..., 3)).
 
     |r + s d1 - u d2|^2 (r = p0 - q0) is convex on [0, 1]^2: its minimum is the solution of
     a s - b u = -e, b s - c u = -f if that is inside the square (and the lines are not
     parallel), else on the boundary, where one parameter is 0 or 1.
     """
+    p0, p1, q0, q1 = (np.ascontiguousarray(np.moveaxis(x, -1, 0)) for x in (p0, p1, q0, q1))
     d1, d2, r = p1 - p0, q1 - q0, p0 - q0
     a, b, c = _dot(d1, d1), _dot(d1, d2), _dot(d2, d2)
     e, f = _dot(d1, r), _dot(d2, r)
@@ -70,10 +72,11 @@ def segment_gap(p0, p1, q0, q1):
     s = (b * f - e * c) / safe
     u = (a * f - b * e) / safe
     inside = skew & (s >= 0) & (s <= 1) & (u >= 0) & (u <= 1)
-    gap = np.linalg.norm(r + s[..., None] * d1 - u[..., None] * d2, axis=-1)
-    return np.minimum.reduce([np.where(inside, gap, np.inf),
-                              _point_to_segment(p0, q0, q1), _point_to_segment(p1, q0, q1),
-                              _point_to_segment(q0, p0, p1), _point_to_segment(q1, p0, p1)])
+    y = r + s * d1 - u * d2
+    squared = np.where(inside, _dot(y, y), np.inf)
+    for x, (a0, a1) in ((p0, (q0, q1)), (p1, (q0, q1)), (q0, (p0, p1)), (q1, (p0, p1))):
+        squared = np.minimum(squared, _point_to_segment2(x, a0, a1))
+    return np.sqrt(squared)
 
 
 def link_motion(mechanism, thetas, scale):
@@ -266,3 +269,207 @@ def joint_angles(mechanism, thetas):
 
 
 # --- tests ------------------------------------------------------------------------------------
+def test_paper_minima_match_the_oracle(paper_case):
+    """Per part pair: the certified lower bound is below the oracle's (polished) minimum,
+    the reported minimum is a real clearance (not below the oracle's minimum, attained by
+    the named capsules at the reported angle) and within the documented accuracy of it."""
+    m, scale, model, result, thetas, values = paper_case
+    margin = result.margin
+    polished = polished_minima(m, scale, model, thetas, values)
+    groups = part_groups(model)
+    assert {frozenset(p.parts) for p in result.pairs} == set(groups)
+    assert result.lower_bound == min(p.lower_bound for p in result.pairs)
+    assert result.min_clearance == min(p.min_clearance for p in result.pairs)
+    for pair in result.pairs:
+        members = groups[frozenset(pair.parts)]
+        brute = polished[members].min()
+        assert pair.lower_bound <= brute + EPS, (pair, pair.lower_bound, brute)
+        assert pair.min_clearance >= brute - EPS, (pair, brute)
+        if brute < margin + REPORT_WINDOW:
+            accuracy = DEFAULT_TOL + 0.25 * abs(margin - pair.min_clearance)
+            assert pair.min_clearance - brute <= accuracy + EPS, (pair, brute, accuracy)
+        # the named capsules have exactly min_clearance at the reported angle
+        named = [p for p in members
+                 if (model.names[model.pairs[p, 0]][1], model.names[model.pairs[p, 1]][1])
+                 in (pair.capsules, pair.capsules[::-1])]
+        at_angle = oracle_at(m, scale, model, np.array(named),
+                             np.full(len(named), math.radians(pair.angle)))
+        assert np.abs(at_angle - pair.min_clearance).min() <= EPS, (pair, at_angle)
+    # the paper's default designs interfere (that is what collision_free_design is for)
+    assert not result.collision_free and result.lower_bound < result.margin
+
+
+def test_paper_interference_intervals_cover_the_oracle(paper_case):
+    """No angle where the oracle sees a part pair closer than the margin lies outside that
+    pair's reported intervals; the intervals are in [0, 360] and some wrap through 0 on the
+    Bennett."""
+    m, scale, model, result, thetas, values = paper_case
+    assert_intervals_cover(result, model, thetas, values, result.margin)
+    spans = [s for p in result.pairs for s in p.intervals]
+    assert spans and all(0.0 <= a <= 360.0 and 0.0 <= b <= 360.0 for a, b in spans)
+    if m.num_joints == 4:
+        assert any(b < a for a, b in spans)   # the wrap-around case is exercised
+
+
+def test_random_models_certified_bound_and_intervals():
+    """Random 4R/6R linkages, scales, physical parameters, perturbed connection points,
+    margins and tolerances: the certified lower bound of every part pair is below the
+    oracle's sampled minimum, and the sampled angles below the margin are in the intervals."""
+    rng = np.random.default_rng(20250214)
+    thetas = np.linspace(0.0, 2 * math.pi, RANDOM_SAMPLES, endpoint=False)
+    kinds = set()
+    for case in range(RANDOM_CASES):
+        m, scale, model, margin, tol = random_case(rng)
+        kinds.add(m.num_joints)
+        result = clearance(m, scale, model, margin=margin, tol=tol)
+        values = oracle_grid(m, scale, model, thetas)
+        groups = part_groups(model)
+        assert {frozenset(p.parts) for p in result.pairs} == set(groups)
+        for pair in result.pairs:
+            brute = values[groups[frozenset(pair.parts)]].min()
+            # strict up to rounding (pairs at constant distance agree to ~1e-13 mm)
+            assert pair.lower_bound <= brute + 1e-9, (case, pair, pair.lower_bound, brute)
+            assert pair.min_clearance >= pair.lower_bound
+        assert result.collision_free == (result.lower_bound >= margin)
+        assert_intervals_cover(result, model, thetas, values, margin)
+    assert kinds == {4, 6}
+
+
+def line_model_case(m):
+    """(line model at scale 1, its size, contact records of collision_check)."""
+    model = line_model(m, 1.0)
+    size = float(np.ptp(np.concatenate([model.start, model.end]), axis=0).max())
+    return model, size, m.collision_check(records=True)
+
+
+@pytest.mark.parametrize("which", ["bennett", "6r"])
+def test_line_model_agrees_with_eq3(which, paper_bennett, paper_6r):
+    """Radius-0 capsules of the line model: every Eq. 3 contact of collision_check is a zero
+    of the oracle's distance at its angle and of the certified clearance (min within 2 tol,
+    at that angle); every other pair is certified strictly apart; with a small positive
+    margin the interfering pairs are exactly the contact pairs, their intervals holding the
+    contact angles."""
+    m = paper_bennett if which == "bennett" else paper_6r
+    model, size, records = line_model_case(m)
+    assert records                                     # the paper's line models touch
+    tol = 1e-7 * size
+    result = clearance(m, 1.0, model, margin=0.0, tol=tol)
+    by_parts = {frozenset(p.parts): p for p in result.pairs}
+    n_seg = 2 * m.num_joints
+    assert len(by_parts) == n_seg * (n_seg - 3) // 2   # every non-adjacent pair of segments
+    index = {name[0]: k for k, name in enumerate(model.names)}
+    contacts = {}
+    for rec in records:
+        key = frozenset(f"{kind} {i}" for kind, i in rec["segments"])
+        contacts.setdefault(key, []).append(math.degrees(rec["angle"]))
+        a, b = (index[f"{kind} {i}"] for kind, i in rec["segments"])
+        p = np.flatnonzero(((model.pairs[:, 0] == a) & (model.pairs[:, 1] == b))
+                           | ((model.pairs[:, 0] == b) & (model.pairs[:, 1] == a)))
+        assert len(p) == 1
+        assert oracle_at(m, 1.0, model, p, np.array([rec["angle"]]))[0] <= 1e-6 * size, rec
+    for key, pair in by_parts.items():
+        if key in contacts:
+            assert pair.lower_bound <= pair.min_clearance <= 2 * tol, pair
+            gaps = [abs((pair.angle - a + 180.0) % 360.0 - 180.0) for a in contacts[key]]
+            assert min(gaps) <= 1e-3, (pair, contacts[key])
+        else:
+            assert pair.lower_bound > 0.0, pair
+    small = clearance(m, 1.0, model, margin=1e-4 * size, tol=tol)
+    assert {frozenset(p.parts) for p in small.interfering()} == set(contacts)
+    for pair in small.interfering():
+        inside = in_intervals(np.array(contacts[frozenset(pair.parts)]) % 360.0, pair.intervals)
+        assert inside.all(), (pair, contacts[frozenset(pair.parts)])
+
+
+@pytest.mark.parametrize("which", ["bennett", "6r", "random4r", "random6r"])
+def test_joint_rate_bounds_are_tight(which, paper_bennett, paper_6r):
+    """joint_rate_bounds is at least the largest |d theta_k / d theta_0| measured by finite
+    differences of joint angles read off the link poses, and within 2 % of it."""
+    if which == "bennett":
+        m = paper_bennett
+    elif which == "6r":
+        m = paper_6r
+    else:
+        rng = np.random.default_rng(7 if which == "random4r" else 11)
+        n = 2 if which == "random4r" else 3
+        m = RationalMechanism(FactorizationProvider.factorize_motion_curve(
+            generic_product(rng, n, exact=False)[1]))
+    bounds = joint_rate_bounds(m)
+    thetas = np.linspace(0.0, 2 * math.pi, 40001)
+    angles = joint_angles(m, thetas)
+    np.testing.assert_allclose(angles[0] - angles[0][0], thetas, atol=1e-9)
+    rates = np.abs(np.diff(angles, axis=1)) / np.diff(thetas)
+    measured = rates.max(axis=1)
+    # polish each joint's peak on a fine grid round the coarse maximum
+    step = thetas[1] - thetas[0]
+    for k in range(m.num_joints):
+        centre = thetas[np.argmax(rates[k])]
+        fine = np.linspace(centre - 2 * step, centre + 2 * step, 2001)
+        local = joint_angles(m, fine)[k]
+        measured[k] = max(measured[k], (np.abs(np.diff(local)) / np.diff(fine)).max())
+    assert bounds[0] == pytest.approx(1.0, abs=1e-8)
+    assert np.all(measured <= bounds + 1e-9), (measured, bounds)
+    assert np.all(measured >= 0.98 * bounds), (measured, bounds)
+
+
+def random_models(count, seed):
+    rng = np.random.default_rng(seed)
+    return [random_case(rng)[:3] for _ in range(count)]
+
+
+def test_lipschitz_bounds_hold(paper_case):
+    """The observed slope of every capsule pair's clearance between consecutive dense
+    samples never exceeds the certificate's speed bound (paper design, split arms)."""
+    m, scale, model, _, thetas, values = paper_case
+    assert_slopes_within_bounds(m, scale, model, thetas, values)
+
+
+def assert_slopes_within_bounds(m, scale, model, thetas, values):
+    closed = np.concatenate([values, values[:, :1]], axis=1)
+    step = 2 * math.pi / len(thetas)
+    slopes = np.abs(np.diff(closed, axis=1)).max(axis=1) / step
+    bounds = _speed_bounds(m, scale, model)
+    assert bounds.shape == slopes.shape and np.all(np.isfinite(bounds))
+    excess = slopes - bounds
+    assert excess.max() <= EPS, (model.names[model.pairs[np.argmax(excess), 0]],
+                                 model.names[model.pairs[np.argmax(excess), 1]],
+                                 slopes[np.argmax(excess)], bounds[np.argmax(excess)])
+    moving = slopes > 1.0
+    assert moving.any()                            # the check is not vacuous
+
+
+def test_lipschitz_bounds_hold_unsplit_and_random(paper_bennett, paper_6r):
+    """The same for whole (unsplit) arms on the paper's mechanisms and for random models,
+    on SLOPE_SAMPLES angles."""
+    thetas = np.linspace(0.0, 2 * math.pi, SLOPE_SAMPLES, endpoint=False)
+    cases = [(paper_bennett, BENNETT_DEMO_SCALE,
+              default_body_model(paper_bennett, BENNETT_DEMO_SCALE, split_arms=False)),
+             (paper_6r, SIX_R_DEMO_SCALE,
+              default_body_model(paper_6r, SIX_R_DEMO_SCALE, split_arms=False))]
+    cases += random_models(6, 99)
+    for m, scale, model in cases:
+        assert_slopes_within_bounds(m, scale, model, thetas,
+                                    oracle_grid(m, scale, model, thetas))
+
+
+def test_collision_free_design_bennett(paper_bennett):
+    """At the demo scale the search returns a certified collision-free design, and the
+    oracle confirms every part pair keeps the margin over 3600 angles with those connection
+    points; at scale 40 it fails with a message naming a scale that works."""
+    scale, margin = BENNETT_DEMO_SCALE, 1.0
+    found = collision_free_design(paper_bennett, scale, margin=margin)
+    assert found.clearance.collision_free and found.clearance.lower_bound >= margin
+    cp = np.asarray(found.connection_points)
+    assert cp.shape == (4, 2) and np.all(np.isfinite(cp))
+    design = paper_bennett.get_design(scale)
+    dims = link_dimensions(design.dh, cp, PhysicalParameters())
+    model = body_model(paper_bennett, scale, dims)
+    thetas = np.linspace(0.0, 2 * math.pi, 3600, endpoint=False)
+    values = oracle_grid(paper_bennett, scale, model, thetas)
+    for key, members in part_groups(model).items():
+        assert values[members].min() >= margin - EPS, (sorted(key), values[members].min())
+    assert values.min() <= found.clearance.min_clearance + EPS
+    assert found.clearance.lower_bound <= values.min() + EPS
+    with pytest.raises(ValueError, match="scale") as failure:
+        collision_free_design(paper_bennett, 40.0, margin=margin)
+    assert "best certified clearance" in str(failure.value)
