@@ -866,12 +866,13 @@ def _plot_clearance(figure, report, samples=360):
     ax.axhline(report.margin, color="#b00020", linestyle="--", linewidth=1.2,
                label=f"margin {report.margin:g} mm")
     ax.axhline(0.0, color="#555555", linewidth=0.6)
-    below = [(p.angle, p.min_clearance) for p in report.pairs if p.intervals]
-    above = [(p.angle, p.min_clearance) for p in report.pairs if not p.intervals]
-    for points, color in ((above, "#2e7d32"), (below, "#b00020")):
-        if points:
-            ax.plot([a for a, _ in points], [c for _, c in points], "o", color=color,
-                    markersize=4, label="_pair minima")
+    if report.pairs:
+        ax.plot([report.angle], [report.min_clearance], "o", markersize=5,
+                color="#2e7d32" if report.collision_free else "#b00020",
+                label=f"min {report.min_clearance:.2f} mm at {report.angle:.0f}{DEGREE}")
+    marker = ax.axvline(0.0, color="#f2a900", linewidth=1.2, label="_chosen pair")
+    marker.set_visible(False)
+    figure._rl_marker = marker  # noqa: SLF001 - moved by the panel, no redraw of the rest
     ax.set_xlim(0.0, 360.0)
     ax.set_xticks(range(0, 361, 60))
     ax.set_xlabel("driving angle (joint 0) [deg]", fontsize=8)
@@ -913,7 +914,8 @@ class CollisionPanel(_Panel):
         self.list = QtGui.QListWidget()
         self.list.setFont(QtGui.QFontDatabase.systemFont(QtGui.QFontDatabase.FixedFont))
         self.list.currentRowChanged.connect(self._row_changed)
-        self.list.setMinimumHeight(160)
+        self.list.setMinimumHeight(60)
+        self.list.setMaximumHeight(130)
         self.layout.addWidget(self.list)
         hint = QtGui.QLabel("Choose a collision to move the mechanism there and select the "
                             "links involved (segments of the physical line model: joint j "
@@ -940,6 +942,7 @@ class CollisionPanel(_Panel):
         self.clearance_status = _status_label()
         box.addWidget(self.clearance_status)
         self.pairs = _pairs_tree()
+        self.pairs.setMaximumHeight(140)
         self.pairs.currentItemChanged.connect(self._pair_changed)
         box.addWidget(self.pairs)
         self.figure, canvas = _clearance_canvas()
@@ -1051,6 +1054,11 @@ class CollisionPanel(_Panel):
             if found:
                 links.append(found[0])
         _highlight_links(self.doc, links)
+        marker = getattr(self.figure, "_rl_marker", None)
+        if marker is not None:
+            marker.set_xdata([pair.angle, pair.angle])
+            marker.set_visible(True)
+            self.canvas.draw_idle()
         item = self.pairs.topLevelItem(row)
         if self.pairs.currentItem() is not item:
             self.pairs.blockSignals(True)

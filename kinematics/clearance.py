@@ -153,7 +153,6 @@ def line_model(mechanism, scale=1.0):
     """The physical line model (Eq. 3's segments) as radius-0 capsules, checked pairwise
     like kinematics.collision: joint segment j and link segment j are carried by link j,
     and segments next to each other in the closed polyline are not compared."""
-    N = mechanism.num_joints
     segs = mechanism.segments()
     start = np.array([s[2] for s in segs]) * scale
     end = np.array([s[3] for s in segs]) * scale
@@ -161,7 +160,6 @@ def line_model(mechanism, scale=1.0):
     names = [(f"{s[0]} {s[1]}", s[0]) for s in segs]
     n = len(segs)
     pairs = [(a, b) for a in range(n) for b in range(a + 1, n) if (b - a) % n not in (1, n - 1)]
-    del N
     return CapsuleModel(link, start, end, np.zeros(n), names, pairs)
 
 
@@ -474,12 +472,6 @@ def clearance(mechanism, scale, model, margin=1.0, tol=DEFAULT_TOL, samples=GRID
         need = (((bound < target) & (bound < margin + REPORT_WINDOW))
                 | (bound < overall - (tol + 0.25 * abs(margin - overall)))
                 | ((bound < margin - tol) & (low >= margin)))        # a dip between samples?
-        if _DEBUG:
-            c1 = (bound < target) & (bound < margin + REPORT_WINDOW)
-            c2 = bound < overall - (tol + 0.25 * abs(margin - overall))
-            c3 = (bound < margin - tol) & (low >= margin)
-            c4 = (low < margin) & (top >= margin) & (h > BOUNDARY_STEP)
-            print("crit", c1.sum(), c2.sum(), c3.sum(), c4.sum())
         need &= h > MIN_STEP
         need |= (low < margin) & (top >= margin) & (h > BOUNDARY_STEP)  # an interval's end
         if not need.any():
@@ -514,9 +506,6 @@ def clearance(mechanism, scale, model, margin=1.0, tol=DEFAULT_TOL, samples=GRID
     below = bound < margin
     return ClearanceResult(margin, _by_parts(model, best, arg, pair_bound, pair[below],
                                              lo[below], hi[below]), ev, evaluations)
-
-
-_DEBUG = False  # noqa
 
 
 def _part_groups(model):

@@ -35,7 +35,7 @@ __all__ = ["CollisionFreeDesign", "SearchCancelled", "collision_free_design",
            "joint_segments", "connection_points_from_segments"]
 
 #: Samples of the cycle in the search (the final check is certified, not sampled).
-SEARCH_SAMPLES = 96
+SEARCH_SAMPLES = 64
 #: Shifts of a joint segment tried by the combinatorial seed (units of half its length).
 SEED_SHIFTS = (-3, -2, -1, 0, 1, 2, 3)
 #: Extra clearance (mm) the search aims for above the margin, so that the certificate
@@ -190,7 +190,7 @@ def _search_at_scale(mechanism, scale, physical, margin, joint_length, connectio
 
         bounds = list(zip(midpoints - reach, midpoints + reach))
         opt = minimize(objective, best_c, method="Powell", bounds=bounds,
-                       options={"xtol": 0.05, "ftol": 1e-6, "maxfev": 1500})
+                       options={"xtol": 0.05, "ftol": 1e-6, "maxfev": 800})
         if opt.fun <= cost(best_c, best_s, target)[0]:
             best_c = np.asarray(opt.x, dtype=float)
         cp = connection_points_from_segments(dh, best_c, best_s, lengths)
@@ -241,6 +241,7 @@ def collision_free_design(mechanism, scale, physical=None, margin=1.0, joint_len
                 (k / len(scales), (k + 1) / len(scales)))
             evaluations += ev
             if result.collision_free:
+                _check_progress(progress, 1.0, "done")
                 return CollisionFreeDesign(cp, s, result, arm, evaluations,
                                            time.perf_counter() - start)
             if best is None or result.lower_bound > best:
@@ -251,6 +252,7 @@ def collision_free_design(mechanism, scale, physical=None, margin=1.0, joint_len
                                            connection_points, progress, (0.0, 0.5))
     evaluations += ev
     if result.collision_free:
+        _check_progress(progress, 1.0, "done")
         return CollisionFreeDesign(cp, scale, result, arm, evaluations,
                                    time.perf_counter() - start)
     best = result.lower_bound

@@ -573,16 +573,30 @@ def collision_free_command(checks):
     checks["is_active_while_open"] = active_states()
     checks["initial_status"] = panel.status.text()
     checks["margin_default"] = panel.margin.value()
-    # Enter in the margin box takes the value, the panel stays open
+    # Enter in the margin box takes the value, the panel stays open -- even when the task
+    # dialog's button is the default one (FreeCAD's task view then clicks it on Enter)
+    process_events(0.05)
+    defaults = []
+    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
+        for button in box.buttons():
+            if button.text().replace("&", "") == "Close":
+                button.setDefault(True)
+                defaults.append(button)
+    checks["enter_default_buttons"] = len(defaults)
     edit = panel.margin.lineEdit()
     edit.setFocus()
     edit.selectAll()
     edit.insert("1.5")
     for key in (QtCore.Qt.Key_Return, QtCore.Qt.Key_Enter):
         for kind in (QtCore.QEvent.KeyPress, QtCore.QEvent.KeyRelease):
+            if panel.closed:
+                break
             QtGui.QApplication.sendEvent(edit, QtGui.QKeyEvent(kind, key,
                                                                QtCore.Qt.NoModifier))
     process_events(0.1)
+    if not panel.closed:
+        for button in defaults:
+            button.setDefault(False)
     checks["enter_keeps_open"] = not panel.closed and bool(Gui.Control.activeDialog()) \
         and task_panels_active() is panel
     checks["enter_takes_value"] = panel.margin.value()
@@ -649,6 +663,8 @@ def collision_free_command(checks):
     checks["changed_cells"] = sorted(k for k in set(cells_before) | set(cells_after)
                                      if cells_before.get(k) != cells_after.get(k))
     checks["document_valid"] = all(o.isValid() for o in doc.Objects)
+    Gui.ActiveDocument.ActiveView.viewIsometric()
+    Gui.SendMsgToActiveView("ViewFit")
     window_shot("collision_free_panel.png")
     checks["close"] = panel.reject()
     checks["closed"] = panel.closed and not Gui.Control.activeDialog()

@@ -243,6 +243,7 @@ def test_make_collision_free_command(gui_run):
     assert c["initial_status"].startswith("Current design: ")
     assert c["margin_default"] == 1.0
     # Enter in the margin box takes the value and does not close the panel
+    assert c["enter_default_buttons"] >= 1
     assert c["enter_keeps_open"] is True and c["enter_takes_value"] == 1.5
     assert c["enter_undo_steps"] == 0
     # Cancel while the search runs: it stops, the panel stays, the cells are unchanged

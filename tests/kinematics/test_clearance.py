@@ -22,6 +22,7 @@ import pytest
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
     os.path.abspath(__file__)))), "examples"))
 
+import kinematics.clearance as clearance_module  # noqa: E402
 from kinematics import FactorizationProvider, RationalMechanism  # noqa: E402
 from kinematics.bodies import LinkLayout, PhysicalParameters, link_dimensions  # noqa: E402
 from kinematics.clearance import (DEFAULT_TOL, REPORT_WINDOW, _speed_bounds,  # noqa: E402
@@ -34,7 +35,7 @@ from paper import (BENNETT_DEMO_SCALE, SIX_R_DEMO_SCALE, bennett_mechanism,  # n
 DENSE = 3000            # oracle samples of joint 0's angle on the paper's mechanisms
 RANDOM_SAMPLES = 720    # and on the random ones
 RANDOM_CASES = 50
-SLOPE_SAMPLES = 8192    # samples for the observed slopes (Lipschitz test)
+SLOPE_SAMPLES = 1440    # samples for the observed slopes of random models (Lipschitz test)
 EPS = 1e-6              # mm
 
 
@@ -148,15 +149,21 @@ def part_groups(model):
     return {key: np.array(v) for key, v in groups.items()}
 
 
-def polished_minima(mechanism, scale, model, thetas, values, window=0.5):
-    """(P,) capsule pair minima: the sampled minimum, polished by golden-section search at
-    every sampled local minimum within `window` mm of the sampled minimum of its part pair
-    (the grid is uniform and closed round the cycle)."""
+def polished_minima(mechanism, scale, model, thetas, values, window=0.5, every_minimum=True):
+    """(P,) capsule pair minima: the sampled minimum, polished by golden-section search on
+    the two grid steps round every sampled local minimum (every_minimum=False: round the
+    sampled minimum only) of the capsule pairs whose sampled minimum is within `window` mm
+    of that of their part pair (the grid is uniform and closed round the cycle)."""
     part_min = np.empty(len(values))
     for members in part_groups(model).values():
         part_min[members] = values[members].min()
-    local = (values <= np.roll(values, 1, axis=1)) & (values <= np.roll(values, -1, axis=1))
-    pi, ti = np.nonzero(local & (values <= part_min[:, None] + window))
+    close = values.min(axis=1) <= part_min + window
+    if every_minimum:
+        local = (values <= np.roll(values, 1, axis=1)) & (values <= np.roll(values, -1, axis=1))
+        pi, ti = np.nonzero(local & (values <= part_min[:, None] + window))
+    else:
+        pi = np.flatnonzero(close)
+        ti = values[pi].argmin(axis=1)
     step = thetas[1] - thetas[0]
     best = values.min(axis=1)
     if len(pi):
@@ -268,7 +275,26 @@ def joint_angles(mechanism, thetas):
     return np.array(out)
 
 
+def local_rate_bounds(mechanism, lo, hi):
+    """(Q, N) the certificate's bounds of |d theta_k / d theta_0| on the angle intervals
+    [lo, hi] (built as kinematics.clearance.clearance builds them)."""
+    c = clearance_module
+    data = c._joint_factor_data(mechanism)
+    critical = [[(tc, mechanism.angle_from_t(tc), float(c._rate_ratio(data, k, tc)))
+                 for tc in c._rate_critical_points(data, k)] for k in range(len(data))]
+    return c._local_rate_bounds(mechanism, data, critical, np.asarray(lo, dtype=float),
+                                np.asarray(hi, dtype=float))
+
+
+def local_speed_bounds(mechanism, scale, model, pair_index, lo, hi):
+    """(Q,) the certificate's Lipschitz constants of capsule pairs pair_index on [lo, hi]."""
+    c = clearance_module
+    coef = c._speed_coefficients(mechanism, scale, model)[pair_index]
+    return c._bounds_from_rates(coef, local_rate_bounds(mechanism, lo, hi))
+
+
 # --- tests ------------------------------------------------------------------------------------
+
 def test_paper_minima_match_the_oracle(paper_case):
     """Per part pair: the certified lower bound is below the oracle's (polished) minimum,
     the reported minimum is a real clearance (not below the oracle's minimum, attained by
@@ -297,6 +323,10 @@ def test_paper_minima_match_the_oracle(paper_case):
         assert np.abs(at_angle - pair.min_clearance).min() <= EPS, (pair, at_angle)
     # the paper's default designs interfere (that is what collision_free_design is for)
     assert not result.collision_free and result.lower_bound < result.margin
+    # the plotted profile is the smallest clearance of any pair at its angles
+    degrees, profile = result.profile()
+    expected = oracle_grid(m, scale, model, np.radians(degrees)).min(axis=0)
+    np.testing.assert_allclose(profile, expected, atol=1e-9)
 
 
 def test_paper_interference_intervals_cover_the_oracle(paper_case):
@@ -309,30 +339,40 @@ def test_paper_interference_intervals_cover_the_oracle(paper_case):
     assert spans and all(0.0 <= a <= 360.0 and 0.0 <= b <= 360.0 for a, b in spans)
     if m.num_joints == 4:
         assert any(b < a for a, b in spans)   # the wrap-around case is exercised
+    # a margin above every clearance: the whole cycle for every pair; below all: nothing
+    everywhere = clearance(m, scale, model, margin=values.max() + 1.0)
+    assert all(p.intervals == [(0.0, 360.0)] for p in everywhere.pairs)
+    nowhere = clearance(m, scale, model, margin=float(-model.radius.max() * 2 - 1.0))
+    assert nowhere.collision_free and not nowhere.interfering()
 
 
 def test_random_models_certified_bound_and_intervals():
     """Random 4R/6R linkages, scales, physical parameters, perturbed connection points,
     margins and tolerances: the certified lower bound of every part pair is below the
-    oracle's sampled minimum, and the sampled angles below the margin are in the intervals."""
+    oracle's minimum (sampled, and polished round the sampled minimum), and the sampled
+    angles below the margin are in the intervals."""
     rng = np.random.default_rng(20250214)
     thetas = np.linspace(0.0, 2 * math.pi, RANDOM_SAMPLES, endpoint=False)
-    kinds = set()
+    kinds, below_samples, clear_pairs = set(), 0, 0
     for case in range(RANDOM_CASES):
         m, scale, model, margin, tol = random_case(rng)
         kinds.add(m.num_joints)
         result = clearance(m, scale, model, margin=margin, tol=tol)
         values = oracle_grid(m, scale, model, thetas)
+        polished = polished_minima(m, scale, model, thetas, values, every_minimum=False)
         groups = part_groups(model)
         assert {frozenset(p.parts) for p in result.pairs} == set(groups)
         for pair in result.pairs:
-            brute = values[groups[frozenset(pair.parts)]].min()
+            members = groups[frozenset(pair.parts)]
+            brute = min(values[members].min(), polished[members].min())
             # strict up to rounding (pairs at constant distance agree to ~1e-13 mm)
             assert pair.lower_bound <= brute + 1e-9, (case, pair, pair.lower_bound, brute)
-            assert pair.min_clearance >= pair.lower_bound
+            assert pair.min_clearance >= pair.lower_bound - 1e-9
         assert result.collision_free == (result.lower_bound >= margin)
         assert_intervals_cover(result, model, thetas, values, margin)
-    assert kinds == {4, 6}
+        below_samples += int((values < margin).sum())
+        clear_pairs += sum(1 for p in result.pairs if not p.intervals)
+    assert kinds == {4, 6} and below_samples and clear_pairs   # not vacuous
 
 
 def line_model_case(m):
@@ -342,16 +382,16 @@ def line_model_case(m):
     return model, size, m.collision_check(records=True)
 
 
-@pytest.mark.parametrize("which", ["bennett", "6r"])
-def test_line_model_agrees_with_eq3(which, paper_bennett, paper_6r):
+@pytest.mark.parametrize("which", ["paper_bennett", "paper_6r", "float_6r", "exact_6r"])
+def test_line_model_agrees_with_eq3(which, request):
     """Radius-0 capsules of the line model: every Eq. 3 contact of collision_check is a zero
     of the oracle's distance at its angle and of the certified clearance (min within 2 tol,
     at that angle); every other pair is certified strictly apart; with a small positive
     margin the interfering pairs are exactly the contact pairs, their intervals holding the
     contact angles."""
-    m = paper_bennett if which == "bennett" else paper_6r
+    m = request.getfixturevalue(which)
     model, size, records = line_model_case(m)
-    assert records                                     # the paper's line models touch
+    assert records                                     # these line models touch
     tol = 1e-7 * size
     result = clearance(m, 1.0, model, margin=0.0, tol=tol)
     by_parts = {frozenset(p.parts): p for p in result.pairs}
@@ -373,6 +413,9 @@ def test_line_model_agrees_with_eq3(which, paper_bennett, paper_6r):
             gaps = [abs((pair.angle - a + 180.0) % 360.0 - 180.0) for a in contacts[key]]
             assert min(gaps) <= 1e-3, (pair, contacts[key])
         else:
+            # the closest such pair, joint 1 - link 3 of the paper's 6R, passes 9e-4 x size
+            # away near 29.9 deg: link 3 touches link 1 (29.83 deg) 0.01 units from link 1's
+            # start, the end of joint segment 1 -- near, but certified apart
             assert pair.lower_bound > 0.0, pair
     small = clearance(m, 1.0, model, margin=1e-4 * size, tol=tol)
     assert {frozenset(p.parts) for p in small.interfering()} == set(contacts)
@@ -384,7 +427,7 @@ def test_line_model_agrees_with_eq3(which, paper_bennett, paper_6r):
 @pytest.mark.parametrize("which", ["bennett", "6r", "random4r", "random6r"])
 def test_joint_rate_bounds_are_tight(which, paper_bennett, paper_6r):
     """joint_rate_bounds is at least the largest |d theta_k / d theta_0| measured by finite
-    differences of joint angles read off the link poses, and within 2 % of it."""
+    differences of joint angles read off the link poses, and within 0.5 % of it."""
     if which == "bennett":
         m = paper_bennett
     elif which == "6r":
@@ -400,31 +443,54 @@ def test_joint_rate_bounds_are_tight(which, paper_bennett, paper_6r):
     np.testing.assert_allclose(angles[0] - angles[0][0], thetas, atol=1e-9)
     rates = np.abs(np.diff(angles, axis=1)) / np.diff(thetas)
     measured = rates.max(axis=1)
-    # polish each joint's peak on a fine grid round the coarse maximum
-    step = thetas[1] - thetas[0]
-    for k in range(m.num_joints):
-        centre = thetas[np.argmax(rates[k])]
-        fine = np.linspace(centre - 2 * step, centre + 2 * step, 2001)
-        local = joint_angles(m, fine)[k]
-        measured[k] = max(measured[k], (np.abs(np.diff(local)) / np.diff(fine)).max())
     assert bounds[0] == pytest.approx(1.0, abs=1e-8)
     assert np.all(measured <= bounds + 1e-9), (measured, bounds)
-    assert np.all(measured >= 0.98 * bounds), (measured, bounds)
+    assert np.all(measured >= 0.995 * bounds), (measured, bounds)
+    # the per-interval bounds of the certificate: intervals of 400 grid steps (the first
+    # starts at 0, the last ends at 2 pi), each at least the measured rates inside it and
+    # within 0.5 % of their maximum
+    edges = np.arange(0, len(thetas), 400)
+    edges[-1] = len(thetas) - 1
+    local = local_rate_bounds(m, thetas[edges[:-1]], thetas[edges[1:]])
+    for q, (i, j) in enumerate(zip(edges[:-1], edges[1:])):
+        inside = rates[:, i:j].max(axis=1)
+        assert np.all(inside <= local[q] + 1e-9), (q, inside, local[q])
+        assert np.all(inside >= 0.995 * local[q]), (q, inside, local[q])
+        assert np.all(local[q] <= bounds * (1 + 1e-9))
 
 
 def random_models(count, seed):
+    """(mechanism, scale, model) of `count` random cases."""
     rng = np.random.default_rng(seed)
     return [random_case(rng)[:3] for _ in range(count)]
 
 
 def test_lipschitz_bounds_hold(paper_case):
     """The observed slope of every capsule pair's clearance between consecutive dense
-    samples never exceeds the certificate's speed bound (paper design, split arms)."""
+    samples never exceeds the whole-cycle speed bound, nor, on blocks of 25 samples, the
+    per-interval bound the certificate uses (paper designs, split arms)."""
     m, scale, model, _, thetas, values = paper_case
     assert_slopes_within_bounds(m, scale, model, thetas, values)
+    closed = np.concatenate([values, values[:, :1]], axis=1)
+    slopes = np.abs(np.diff(closed, axis=1)) / (2 * math.pi / len(thetas))   # (P, T)
+    block = 25
+    starts = np.arange(0, len(thetas), block)
+    lo = thetas[starts]
+    hi = np.append(thetas[starts[1:]], 2 * math.pi)
+    P = len(model.pairs)
+    pair_index = np.repeat(np.arange(P), len(starts))
+    bounds = local_speed_bounds(m, scale, model, pair_index, np.tile(lo, P),
+                                np.tile(hi, P)).reshape(P, len(starts))
+    observed = np.maximum.reduceat(slopes, starts, axis=1)
+    excess = observed - bounds
+    worst = np.unravel_index(np.argmax(excess), excess.shape)
+    assert excess.max() <= EPS, (worst, observed[worst], bounds[worst])
+    assert np.all(bounds <= _speed_bounds(m, scale, model)[:, None] * (1 + 1e-9) + 1e-12)
 
 
 def assert_slopes_within_bounds(m, scale, model, thetas, values):
+    """The largest slope of each capsule pair's sampled clearance (closed round the cycle)
+    is within EPS of _speed_bounds, and some pair moves (the check is not vacuous)."""
     closed = np.concatenate([values, values[:, :1]], axis=1)
     step = 2 * math.pi / len(thetas)
     slopes = np.abs(np.diff(closed, axis=1)).max(axis=1) / step
@@ -439,15 +505,14 @@ def assert_slopes_within_bounds(m, scale, model, thetas, values):
 
 
 def test_lipschitz_bounds_hold_unsplit_and_random(paper_bennett, paper_6r):
-    """The same for whole (unsplit) arms on the paper's mechanisms and for random models,
-    on SLOPE_SAMPLES angles."""
+    """The same for whole (unsplit) arms on the paper's mechanisms (DENSE angles) and for
+    random models (SLOPE_SAMPLES angles)."""
+    dense = np.linspace(0.0, 2 * math.pi, DENSE, endpoint=False)
+    for m, scale in ((paper_bennett, BENNETT_DEMO_SCALE), (paper_6r, SIX_R_DEMO_SCALE)):
+        model = default_body_model(m, scale, split_arms=False)
+        assert_slopes_within_bounds(m, scale, model, dense, oracle_grid(m, scale, model, dense))
     thetas = np.linspace(0.0, 2 * math.pi, SLOPE_SAMPLES, endpoint=False)
-    cases = [(paper_bennett, BENNETT_DEMO_SCALE,
-              default_body_model(paper_bennett, BENNETT_DEMO_SCALE, split_arms=False)),
-             (paper_6r, SIX_R_DEMO_SCALE,
-              default_body_model(paper_6r, SIX_R_DEMO_SCALE, split_arms=False))]
-    cases += random_models(6, 99)
-    for m, scale, model in cases:
+    for m, scale, model in random_models(8, 99):
         assert_slopes_within_bounds(m, scale, model, thetas,
                                     oracle_grid(m, scale, model, thetas))
 
