@@ -12,9 +12,9 @@ Objective: every pair of parts clear by `margin` (kinematics.clearance), then th
 compact as possible (the sum of the arm lengths).  The search
 
 1. seeds with a combinatorial sweep in the manner of Li, Nawratil et al. (2020): every joint
-   in turn tries both stackings and a few shifts of its segment along the axis (multiples
-   of half its length from the midpoint of the two feet of the common normals on it),
-   keeping the best, until a sweep changes nothing;
+   in turn tries both stackings and a few positions of its segment along the axis (shifts
+   by multiples of half its length from the midpoint of the two feet of the common normals
+   on it, and just beside either foot), keeping the best, until a sweep changes nothing;
 2. improves the centres continuously (scipy.optimize, Powell's method) on a penalty of the
    clearance shortfall plus the arm lengths;
 3. certifies the result with the certified clearance (kinematics.clearance); if the
@@ -153,7 +153,11 @@ def _search_at_scale(mechanism, scale, physical, margin, joint_length, connectio
         return 1e3 * float((shortfall ** 2).sum()) + arm, float(per_pair.min())
 
     target = margin + TARGET_BUFFER
-    # 1. combinatorial seed: start from the given design and from every joint centred
+    # 1. combinatorial seed from the given design: per joint, both stackings and the segment
+    #    shifted from the midpoint of the feet, or just beside either foot
+    candidates = [[midpoints[j] + k * lengths[j] / 2 for k in SEED_SHIFTS]
+                  + [foot + side * lengths[j] / 2 for foot in (0.0, -dh[j, 0])
+                     for side in (-1.0, 1.0)] for j in range(N)]
     best_c, best_s = centres.copy(), stackings.copy()
     best_cost, _ = cost(best_c, best_s, target)
     sweeps = 0
@@ -165,9 +169,9 @@ def _search_at_scale(mechanism, scale, physical, margin, joint_length, connectio
             _check_progress(progress, share[0] + (share[1] - share[0]) * 0.4 * (
                 (sweeps - 1) * N + j) / (4 * N), f"stacking and shifts, joint {j}")
             for s_j in (1.0, -1.0):
-                for k in SEED_SHIFTS:
+                for position in candidates[j]:
                     c, s = best_c.copy(), best_s.copy()
-                    c[j] = midpoints[j] + k * lengths[j] / 2
+                    c[j] = position
                     s[j] = s_j
                     value, _ = cost(c, s, target)
                     if value < best_cost - 1e-9:
