@@ -43,6 +43,8 @@ SEED_SHIFTS = (-3, -2, -1, 0, 1, 2, 3)
 TARGET_BUFFER = 0.3
 #: Scale factors tried (times the given scale) to find a scale that works, on failure.
 SCALE_STEPS = (1.25, 1.5, 1.75, 2.0, 2.5, 3.0)
+#: Bisections (geometric) between the last scale that fails and the first that works.
+SCALE_BISECTIONS = 2
 
 
 class SearchCancelled(Exception):
@@ -229,7 +231,26 @@ def collision_free_design(mechanism, scale, physical=None, margin=1.0, joint_len
     if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin >= 0):
         raise ValueError(f"margin must be a non-negative number of mm, got {margin!r}")
     start = time.perf_counter()
-    evaluations = 0
+    evaluations = [0]
+    # other scales keep the joint segments as long (mm) as this design's
+    if joint_length is None:
+        design = mechanism.get_design(scale, None)
+        cp = design.connection_points if connection_points is None else connection_points
+        other_length = float(np.median(joint_segments(design.dh, cp)[2]))
+    else:
+        other_length = joint_length
+
+    def search(s, share, length=other_length, cp=None):
+        found, result, arm, ev = _search_at_scale(mechanism, s, physical, margin, length, cp,
+                                                  progress, share)
+        evaluations[0] += ev
+        return found, result, arm
+
+    def done(found, s, result, arm):
+        _check_progress(progress, 1.0, "done")
+        return CollisionFreeDesign(found, s, result, arm, evaluations[0],
+                                   time.perf_counter() - start)
+
     if scale_range is not None:
         low, high = (float(x) for x in scale_range)
         if not (0 < low <= high and math.isfinite(high)):
@@ -238,39 +259,34 @@ def collision_free_design(mechanism, scale, physical=None, margin=1.0, joint_len
         steps = max(1, math.ceil(math.log(high / low) / math.log(1.1))) if high > low else 0
         scales = [low * (high / low) ** (k / steps) for k in range(steps + 1)] if steps \
             else [low]
-        best = None
+        best = -math.inf
         for k, s in enumerate(scales):
-            cp, result, arm, ev = _search_at_scale(
-                mechanism, s, physical, margin, joint_length, None, progress,
-                (k / len(scales), (k + 1) / len(scales)))
-            evaluations += ev
+            found, result, arm = search(s, (k / len(scales), (k + 1) / len(scales)))
             if result.collision_free:
-                _check_progress(progress, 1.0, "done")
-                return CollisionFreeDesign(cp, s, result, arm, evaluations,
-                                           time.perf_counter() - start)
-            if best is None or result.lower_bound > best:
-                best = result.lower_bound
+                return done(found, s, result, arm)
+            best = max(best, result.lower_bound)
         raise ValueError(f"no collision-free design with a {margin:g} mm margin at scales "
                          f"{low:g} to {high:g} (best certified clearance {best:.2f} mm)")
-    cp, result, arm, ev = _search_at_scale(mechanism, scale, physical, margin, joint_length,
-                                           connection_points, progress, (0.0, 0.5))
-    evaluations += ev
+    found, result, arm = search(scale, (0.0, 0.4), joint_length, connection_points)
     if result.collision_free:
-        _check_progress(progress, 1.0, "done")
-        return CollisionFreeDesign(cp, scale, result, arm, evaluations,
-                                   time.perf_counter() - start)
+        return done(found, scale, result, arm)
     best = result.lower_bound
+    failed = 1.0
     for k, factor in enumerate(SCALE_STEPS):
-        trial = scale * factor
-        _, other, _, ev = _search_at_scale(
-            mechanism, trial, physical, margin, joint_length, None, progress,
-            (0.5 + 0.5 * k / len(SCALE_STEPS), 0.5 + 0.5 * (k + 1) / len(SCALE_STEPS)))
-        evaluations += ev
-        if other.collision_free:
+        if search(scale * factor, (0.4 + 0.4 * k / len(SCALE_STEPS),
+                                   0.4 + 0.4 * (k + 1) / len(SCALE_STEPS)))[1].collision_free:
+            for b in range(SCALE_BISECTIONS):   # nearer the smallest scale that works
+                middle = math.sqrt(failed * factor)
+                if search(scale * middle, (0.8 + 0.2 * b / SCALE_BISECTIONS,
+                                           0.8 + 0.2 * (b + 1) / SCALE_BISECTIONS)
+                          )[1].collision_free:
+                    factor = middle
+                else:
+                    failed = middle
             raise ValueError(f"no collision-free design with a {margin:g} mm margin at scale "
-                             f"{scale:g} (best certified clearance {best:.2f} mm); the "
-                             f"search succeeds at scale {trial:g}")
+                             f"{scale:.4g} (best certified clearance {best:.2f} mm); the "
+                             f"search succeeds at scale {scale * factor:.4g}")
+        failed = factor
     raise ValueError(f"no collision-free design with a {margin:g} mm margin at scale "
-                     f"{scale:g} (best certified clearance {best:.2f} mm), nor up to scale "
-                     f"{scale * SCALE_STEPS[-1]:g}")
-
+                     f"{scale:.4g} (best certified clearance {best:.2f} mm), nor up to scale "
+                     f"{scale * SCALE_STEPS[-1]:.4g}")
