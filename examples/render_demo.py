@@ -32,6 +32,14 @@ def run_job(job, out, lines):
     lines.append(f"{name}: clearance of the document's parts: " + report.text())
     if not report.collision_free:
         lines.append(f"ERROR: {name} is not collision-free")
+    start = time.perf_counter()
+    sweep = freecad_rl.clearance_doc.solid_sweep(doc, step=2.0)
+    lines.append(f"  FreeCAD's solids (OCC) at every 2 deg ({time.perf_counter() - start:.0f} s): "
+                 f"largest common volume of two parts {sweep.overlap:.3g} mm^3, smallest "
+                 f"distance of parts that share no joint {sweep.gap:.2f} mm "
+                 f"(at {sweep.gap_angle:g} deg)")
+    if sweep.overlap > 1e-6 or sweep.gap < 0.9 * report.margin:
+        lines.append(f"ERROR: {name}: the solids collide")
     for part in freecad_rl.printed_parts(doc):
         box = print_shape(part).BoundBox
         size = (box.XLength, box.YLength, box.ZLength)

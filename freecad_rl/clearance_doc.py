@@ -6,10 +6,13 @@ built from (their properties, bound to the Design sheet), placed by the links' h
 and the document's kinematics (Motion.MechanismData, Motion.Scale).
 """
 
+import itertools
 import json
 import math
 
 import numpy as np
+
+import FreeCAD as App
 
 from kinematics import RationalMechanism
 from kinematics.bodies import PHYSICAL_DEFAULTS, PhysicalParameters
@@ -19,7 +22,7 @@ from kinematics.collision_free import collision_free_design
 from .mechanism_document import mechanism_parts
 
 __all__ = ["printed_parts", "clearance_report", "make_collision_free", "document_mechanism",
-           "sheet_physical_parameters"]
+           "sheet_physical_parameters", "solid_sweep"]
 
 
 def printed_parts(doc):
@@ -96,4 +99,52 @@ def make_collision_free(doc, margin=1.0, progress=None):
         doc.recompute()
         mechanism.set_connection_points(np.asarray(result.connection_points) / scale)
         motion.MechanismData = json.dumps(mechanism.to_dict())
+    return result
+
+
+class SolidSweep:
+    """What FreeCAD's own solids (OCC) say over the cycle: overlap (largest common volume of
+    two parts, mm^3) and overlap_angle; gap (smallest distance of two parts that share no
+    joint, mm) and gap_angle; angles (the driving angles checked, degrees)."""
+
+    def __init__(self):
+        self.overlap, self.overlap_angle = 0.0, None
+        self.gap, self.gap_angle = math.inf, None
+        self.angles = []
+
+
+def solid_sweep(doc, step=2.0, near=5.0):
+    """Check the printed parts' OCC solids at every `step` degrees of the driving joint (a
+    sampled cross-check of clearance_report, which is certified): common volume of every
+    pair, distToShape of the pairs that share no joint.  Pairs whose bounding boxes stay
+    `near` mm apart are skipped (they neither overlap nor come closer).  The assembly is
+    put back where it was.  Returns a SolidSweep."""
+    motion, parts, _ = mechanism_parts(doc)
+    if not (math.isfinite(step) and 0 < step <= 360):
+        raise ValueError(f"step must be between 0 and 360 degrees, got {step!r}")
+    start_angle = float(motion.Angle)
+    n = len(parts)
+    result = SolidSweep()
+    try:
+        for k in range(int(math.ceil(360.0 / step - 1e-9))):
+            angle = k * step
+            motion.Angle = angle
+            doc.recompute()
+            result.angles.append(angle)
+            shapes = [p.Shape for p in parts]
+            for i, j in itertools.combinations(range(n), 2):
+                grown = App.BoundBox(shapes[i].BoundBox)
+                grown.enlarge(near)
+                if not grown.intersect(shapes[j].BoundBox):
+                    continue
+                volume = shapes[i].common(shapes[j]).Volume
+                if volume > result.overlap:
+                    result.overlap, result.overlap_angle = volume, angle
+                if (j - i) % n not in (1, n - 1):
+                    gap = shapes[i].distToShape(shapes[j])[0]
+                    if gap < result.gap:
+                        result.gap, result.gap_angle = gap, angle
+    finally:
+        motion.Angle = start_angle
+        doc.recompute()
     return result

@@ -152,3 +152,19 @@ def test_no_design_at_a_tiny_scale_says_what_works(doc, bennett):
     with pytest.raises(ValueError, match="scale"):
         freecad_rl.make_mechanism(bennett, doc, scale=40.0, collision_free=True)
     assert freecad_rl.mechanism_document.find_motion(doc) is None
+
+
+def test_solid_sweep_finds_the_default_design_colliding(doc, bennett):
+    """The default physical model interpenetrates (the issue's finding), and the sweep puts
+    the assembly back where it was."""
+    motion = freecad_rl.make_mechanism(bennett, doc, scale=BENNETT_DEMO_SCALE)
+    motion.Angle = 33.0
+    doc.recompute()
+    sweep = freecad_rl.clearance_doc.solid_sweep(doc, step=10.0)
+    assert sweep.angles == [10.0 * k for k in range(36)]
+    assert sweep.overlap > 1.0 and sweep.overlap_angle in sweep.angles
+    assert float(motion.Angle) == 33.0
+    report = freecad_rl.clearance_report(doc)
+    assert report.lower_bound < 0  # the certified check agrees: the bodies overlap
+    with pytest.raises(ValueError):
+        freecad_rl.clearance_doc.solid_sweep(doc, step=0.0)
