@@ -33,7 +33,7 @@ def run_job(job, out, lines):
     if not report.collision_free:
         lines.append(f"ERROR: {name} is not collision-free")
     start = time.perf_counter()
-    sweep = freecad_rl.clearance_doc.solid_sweep(doc, step=2.0)
+    sweep = freecad_rl.solid_sweep(doc, step=2.0)
     lines.append(f"  FreeCAD's solids (OCC) at every 2 deg ({time.perf_counter() - start:.0f} s): "
                  f"largest common volume of two parts {sweep.overlap:.3g} mm^3, smallest "
                  f"distance of parts that share no joint {sweep.gap:.2f} mm "
