@@ -38,6 +38,8 @@ LINK_TYPE = "RationalLinkages::Link"
 MOTION_TYPE = "RationalLinkages::Motion"
 #: Printable size (mm) of the home configuration's bounding box for scale=None.
 PRINTABLE_SIZE_MM = 150.0
+#: With scale=None and collision_free=True: the search may grow the scale up to this factor.
+AUTOMATIC_SCALE_RANGE = 3.0
 LINK_COLORS = [(0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19),
                (0.93, 0.69, 0.13), (0.49, 0.18, 0.56), (0.30, 0.75, 0.93)]
 
@@ -262,18 +264,22 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=41.0, collision
     `joint_length` (mm) refits the joint segments of the physical model (None: keep them).
     collision_free=True first searches connection points and hub stacking so that every pair
     of printed parts keeps `margin` mm over the cycle (kinematics.collision_free; progress
-    as there); ValueError when no design at this scale does.
+    as there); with scale=None at about the smallest scale from the printable one up to
+    AUTOMATIC_SCALE_RANGE times it that works.  ValueError when none does.
     Returns the Motion driver; its Links, the Design sheet and the Assembly are in the doc.
     """
     if not isinstance(mechanism, RationalMechanism):
         raise TypeError("make_mechanism needs a kinematics.RationalMechanism")
-    if scale is None:
+    automatic = scale is None
+    if automatic:
         scale = printable_scale(mechanism)
     design = mechanism.get_design(scale, joint_length)  # validates scale and joint_length
     if collision_free:
         from kinematics.collision_free import collision_free_design
-        found = collision_free_design(mechanism, scale, margin=margin,
-                                      joint_length=joint_length, progress=progress)
+        found = collision_free_design(
+            mechanism, scale, margin=margin, joint_length=joint_length, progress=progress,
+            scale_range=(scale, AUTOMATIC_SCALE_RANGE * scale) if automatic else None)
+        scale = found.scale
         mechanism = RationalMechanism.from_dict(mechanism.to_dict())  # the caller's stays
         mechanism.set_connection_points(found.connection_points / scale)
         design = mechanism.get_design(scale, None)

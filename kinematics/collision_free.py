@@ -220,8 +220,9 @@ def collision_free_design(mechanism, scale, physical=None, margin=1.0, joint_len
     scale: mm per unit of the kinematics; physical: bodies.PhysicalParameters (default
     cells); joint_length (mm; None: the mechanism's own joint segments) and
     connection_points ((N, 2) mm, a starting design, default the mechanism's) as for
-    RationalMechanism.get_design.  scale_range=(low, high): return the smallest scale in
-    that range (tried on a geometric grid) that works instead.  progress(fraction, text) is
+    RationalMechanism.get_design.  scale_range=(low, high): instead, the design at about
+    the smallest scale in that range that works (low, then low x SCALE_STEPS, then two
+    bisections); .scale says which.  progress(fraction, text) is
     called now and then; returning False raises SearchCancelled.
 
     Returns a CollisionFreeDesign.  Raises ValueError, with the best clearance found and
@@ -256,37 +257,50 @@ def collision_free_design(mechanism, scale, physical=None, margin=1.0, joint_len
         if not (0 < low <= high and math.isfinite(high)):
             raise ValueError(f"scale_range must be (low, high) with 0 < low <= high, got "
                              f"{scale_range!r}")
-        steps = max(1, math.ceil(math.log(high / low) / math.log(1.1))) if high > low else 0
-        scales = [low * (high / low) ** (k / steps) for k in range(steps + 1)] if steps \
-            else [low]
-        best = -math.inf
-        for k, s in enumerate(scales):
-            found, result, arm = search(s, (k / len(scales), (k + 1) / len(scales)))
-            if result.collision_free:
-                return done(found, s, result, arm)
-            best = max(best, result.lower_bound)
-        raise ValueError(f"no collision-free design with a {margin:g} mm margin at scales "
-                         f"{low:g} to {high:g} (best certified clearance {best:.2f} mm)")
+        found, result, arm = search(low, (0.0, 0.4))
+        if result.collision_free:
+            return done(found, low, result, arm)
+        smallest = _smallest_scale(search, low, high)
+        if smallest is None:
+            raise ValueError(f"no collision-free design with a {margin:g} mm margin at scales "
+                             f"{low:.4g} to {high:.4g} (best certified clearance "
+                             f"{result.lower_bound:.2f} mm at scale {low:.4g})")
+        return done(*smallest)
     found, result, arm = search(scale, (0.0, 0.4), joint_length, connection_points)
     if result.collision_free:
         return done(found, scale, result, arm)
-    best = result.lower_bound
-    failed = 1.0
-    for k, factor in enumerate(SCALE_STEPS):
-        if search(scale * factor, (0.4 + 0.4 * k / len(SCALE_STEPS),
-                                   0.4 + 0.4 * (k + 1) / len(SCALE_STEPS)))[1].collision_free:
-            for b in range(SCALE_BISECTIONS):   # nearer the smallest scale that works
-                middle = math.sqrt(failed * factor)
-                if search(scale * middle, (0.8 + 0.2 * b / SCALE_BISECTIONS,
-                                           0.8 + 0.2 * (b + 1) / SCALE_BISECTIONS)
-                          )[1].collision_free:
-                    factor = middle
-                else:
-                    failed = middle
-            raise ValueError(f"no collision-free design with a {margin:g} mm margin at scale "
-                             f"{scale:.4g} (best certified clearance {best:.2f} mm); the "
-                             f"search succeeds at scale {scale * factor:.4g}")
+    high = scale * SCALE_STEPS[-1]
+    smallest = _smallest_scale(search, scale, high)
+    text = (f"no collision-free design with a {margin:g} mm margin at scale {scale:.4g} "
+            f"(best certified clearance {result.lower_bound:.2f} mm)")
+    if smallest is None:
+        raise ValueError(f"{text}, nor up to scale {high:.4g}")
+    raise ValueError(f"{text}; the search succeeds at scale {smallest[1]:.4g}")
+
+
+def _smallest_scale(search, low, high):
+    """(connection points, scale, result, arm) of the design at about the smallest scale in
+    (low, high] where search(scale, share) succeeds: the scales low x SCALE_STEPS (and high),
+    then SCALE_BISECTIONS geometric bisections; None if none succeeds.  search(low) is
+    known to fail."""
+    factors = [f for f in SCALE_STEPS if low * f < high] + [high / low]
+    failed, best = 1.0, None
+    for k, factor in enumerate(factors):
+        found, result, arm = search(low * factor, (0.4 + 0.4 * k / len(factors),
+                                                   0.4 + 0.4 * (k + 1) / len(factors)))
+        if result.collision_free:
+            best = (found, low * factor, result, arm)
+            break
         failed = factor
-    raise ValueError(f"no collision-free design with a {margin:g} mm margin at scale "
-                     f"{scale:.4g} (best certified clearance {best:.2f} mm), nor up to scale "
-                     f"{scale * SCALE_STEPS[-1]:.4g}")
+    if best is None:
+        return None
+    factor = best[1] / low
+    for b in range(SCALE_BISECTIONS):
+        middle = math.sqrt(failed * factor)
+        found, result, arm = search(low * middle, (0.8 + 0.2 * b / SCALE_BISECTIONS,
+                                                   0.8 + 0.2 * (b + 1) / SCALE_BISECTIONS))
+        if result.collision_free:
+            best, factor = (found, low * middle, result, arm), middle
+        else:
+            failed = middle
+    return best
