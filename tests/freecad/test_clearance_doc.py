@@ -168,3 +168,12 @@ def test_solid_sweep_finds_the_default_design_colliding(doc, bennett):
     assert report.lower_bound < 0  # the certified check agrees: the bodies overlap
     with pytest.raises(ValueError):
         freecad_rl.clearance_doc.solid_sweep(doc, step=0.0)
+
+
+def test_automatic_scale_with_collision_free(doc, bennett):
+    """scale=None with collision_free=True: the printable scale or a larger one that works,
+    recorded in Motion.Scale, and the document certified collision-free."""
+    printable = freecad_rl.printable_scale(bennett)
+    motion = freecad_rl.make_mechanism(bennett, doc, collision_free=True)
+    assert printable <= motion.Scale <= 3.0 * printable
+    assert freecad_rl.clearance_report(doc).collision_free

@@ -13,6 +13,7 @@ the other segment.  Minima of the sampled clearance are polished by golden-secti
 """
 
 import math
+import re
 import os
 import sys
 
@@ -538,3 +539,21 @@ def test_collision_free_design_bennett(paper_bennett):
     with pytest.raises(ValueError, match="scale") as failure:
         collision_free_design(paper_bennett, 40.0, margin=margin)
     assert "best certified clearance" in str(failure.value)
+    match = re.search(r"succeeds at scale ([0-9.]+)", str(failure.value))
+    assert match, str(failure.value)
+    named = float(match.group(1))
+    assert 40.0 < named <= 40.0 * 3.0
+    assert collision_free_design(paper_bennett, named, margin=margin).clearance.collision_free
+
+
+def test_scale_range_gives_a_working_scale_in_range(paper_bennett):
+    """scale_range returns a certified design at a scale inside the range, the lower end
+    itself when it works; a bad range is a ValueError."""
+    found = collision_free_design(paper_bennett, 30.0, scale_range=(30.0, 90.0))
+    assert 30.0 < found.scale <= 90.0 and found.clearance.collision_free
+    assert found.clearance.lower_bound >= 1.0
+    at_low = collision_free_design(paper_bennett, 200.0, scale_range=(200.0, 300.0))
+    assert at_low.scale == 200.0 and at_low.clearance.collision_free
+    for bad in ((0.0, 10.0), (50.0, 20.0), (10.0, math.inf)):
+        with pytest.raises(ValueError, match="scale_range"):
+            collision_free_design(paper_bennett, 30.0, scale_range=bad)
