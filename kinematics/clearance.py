@@ -43,9 +43,11 @@ import math
 import numpy as np
 
 from .bodies import LinkLayout
+from .dual_quaternion import DualQuaternion
 from .physical import dh_frames, link_frames, segment_distance
 
 __all__ = ["CapsuleModel", "ClearancePair", "ClearanceResult", "body_model", "line_model",
+           "placed_capsules", "link_home_frames",
            "joint_rate_bounds", "clearance", "GRID_SAMPLES", "DEFAULT_TOL"]
 
 #: Samples of joint 0's angle in the first grid (the bisection adds more where needed).
@@ -112,18 +114,9 @@ def body_model(mechanism, scale, dimensions, labels=None, split_arms=True):
     if len(dimensions) != N:
         raise ValueError(f"need the dimensions of {N} links, got {len(dimensions)}")
     labels = labels or [f"Link{i}" for i in range(N)]
-    origins, rotations = link_home_frames(mechanism, scale)
-    link, start, end, radius, names = [], [], [], [], []
-    for i, dim in enumerate(dimensions):
-        for name, (p, q, r) in LinkLayout(dim).capsules().items():
-            cuts = ([0.0, 1.0] if name != "arm" or not split_arms
-                    else _arm_cuts(float(np.linalg.norm(q - p)), r))
-            for f0, f1 in zip(cuts[:-1], cuts[1:]):
-                link.append(i)
-                start.append(origins[i] + rotations[i] @ (p + (q - p) * f0))
-                end.append(origins[i] + rotations[i] @ (p + (q - p) * f1))
-                radius.append(r)
-                names.append((labels[i], name))
+    link, start, end, radius, names = placed_capsules(
+        link_home_frames(mechanism, scale), [LinkLayout(d) for d in dimensions], split_arms)
+    names = [(labels[i], name) for i, name in zip(link, names)]
     index = {}
     for k, (lk, nm) in enumerate(zip(link, names)):
         index.setdefault((lk, nm[1]), []).append(k)
@@ -136,6 +129,25 @@ def body_model(mechanism, scale, dimensions, labels=None, split_arms=True):
     pairs = [(a, b) for a in range(len(link)) for b in range(a + 1, len(link))
              if link[a] != link[b] and (a, b) not in skip]
     return CapsuleModel(link, start, end, radius, names, pairs)
+
+
+def placed_capsules(frames, layouts, split_arms=True):
+    """The capsules of the links' layouts at home in the base frame (mm): lists link,
+    start, end, radius, name (the capsule's name in its layout); frames = link_home_frames.
+    split_arms: arms cut into pieces (see END_PIECE_RADII)."""
+    origins, rotations = frames
+    link, start, end, radius, names = [], [], [], [], []
+    for i, layout in enumerate(layouts):
+        for name, (p, q, r) in layout.capsules().items():
+            cuts = ([0.0, 1.0] if name != "arm" or not split_arms
+                    else _arm_cuts(float(np.linalg.norm(q - p)), r))
+            for f0, f1 in zip(cuts[:-1], cuts[1:]):
+                link.append(i)
+                start.append(origins[i] + rotations[i] @ (p + (q - p) * f0))
+                end.append(origins[i] + rotations[i] @ (p + (q - p) * f1))
+                radius.append(r)
+                names.append(name)
+    return link, start, end, radius, names
 
 
 def _arm_cuts(length, radius):
@@ -216,8 +228,7 @@ def _local_rate_bounds(mechanism, data, critical, lo, hi):
     """(Q, N) upper bounds of |d theta_k / d theta_0| on the angle intervals [lo, hi] of
     joint 0 (radians, 0 <= lo < hi <= 2 pi): the ratio is a smooth function of the angle on
     (0, 2 pi), so its maximum is at an end or at a critical point inside."""
-    t_lo = np.where(lo <= 0, np.inf, mechanism.t_from_angle(lo))
-    t_hi = np.where(hi >= 2 * math.pi, np.inf, mechanism.t_from_angle(hi))
+    t_lo, t_hi = mechanism.t_from_angle(lo), mechanism.t_from_angle(hi)  # 0, 2 pi: inf
     out = np.empty((len(lo), len(data)))
     for k in range(len(data)):
         value = np.maximum(_rate_ratio(data, k, t_lo), _rate_ratio(data, k, t_hi))
@@ -295,23 +306,19 @@ def _speed_bounds(mechanism, scale, model):
 def _pose_arrays(mechanism, thetas, scale):
     """Rotations (N, T, 3, 3) and translations (N, T, 3) in mm of the links at angles of
     joint 0 (radians; 0 = home)."""
-    thetas = np.asarray(thetas, dtype=float)
-    t = mechanism.t_from_angle(thetas)
-    t = np.where(np.mod(thetas, 2 * math.pi) == 0, np.inf, t)
-    poses = np.stack(mechanism._link_pose_arrays(np.atleast_1d(t)))  # (N, T, 8)
-    w, x, y, z = (poses[..., k] for k in range(4))
-    rot = np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], axis=-2)
-    # translation v = -2 b a* (vector part), a unit
-    b0, b1, b2, b3 = (poses[..., 4 + k] for k in range(4))
-    v = -2.0 * np.stack([
-        -b0 * x + b1 * w - b2 * z + b3 * y,
-        -b0 * y + b1 * z + b2 * w - b3 * x,
-        -b0 * z - b1 * y + b2 * x + b3 * w], -1)
-    return rot, v * scale
+    t = np.atleast_1d(mechanism.t_from_angle(np.asarray(thetas, dtype=float)))
+    poses = DualQuaternion._wrap(np.stack(mechanism._link_pose_arrays(t)))  # (N, T)
+    return poses.rotation_matrix(), poses.translation() * scale
+
+
+def _pair_clearances(rot, v, link, start, end, ia, ib, radii):
+    """(P, T) clearances of capsule pairs (ia, ib) at T poses: rot (N, T, 3, 3), v (N, T, 3)
+    the links' poses, link/start/end the capsules' links and home end points (mm), radii
+    (P,) the pairs' radius sums."""
+    r = rot[link]                                              # (K, T, 3, 3)
+    s = np.einsum("ktij,kj->kti", r, start) + v[link]
+    e = np.einsum("ktij,kj->kti", r, end) + v[link]
+    return segment_distance(s[ia], e[ia], s[ib], e[ib])[0] - radii[:, None]
 
 
 class _Evaluator:
@@ -326,11 +333,7 @@ class _Evaluator:
         """(P, T) clearances of every pair at every angle."""
         rot, v = _pose_arrays(self.mechanism, thetas, self.scale)
         m = self.model
-        r = rot[m.link]                                   # (K, T, 3, 3)
-        s = np.einsum("ktij,kj->kti", r, m.start) + v[m.link]
-        e = np.einsum("ktij,kj->kti", r, m.end) + v[m.link]
-        d = segment_distance(s[self.ia], e[self.ia], s[self.ib], e[self.ib])[0]
-        return d - self.radii[:, None]
+        return _pair_clearances(rot, v, m.link, m.start, m.end, self.ia, self.ib, self.radii)
 
     def at(self, pair_index, thetas):
         """Clearances of pairs pair_index (Q,) at their own angles thetas (Q,)."""
@@ -455,8 +458,8 @@ def clearance(mechanism, scale, model, margin=1.0, tol=DEFAULT_TOL, samples=GRID
     arg = thetas[values.argmin(axis=1)]
     floor = -ev.radii  # a distance is never negative
     lip = _bounds_from_rates(coef[pair], _local_rate_bounds(mechanism, data, critical, lo, hi))
-    group = _part_groups(model)          # capsule pair -> pair of parts
-    groups = group.max() + 1
+    group, labels = _part_groups(model)   # capsule pair -> pair of parts
+    groups = len(labels)
     while True:
         h = hi - lo
         bound = np.maximum((c_lo + c_hi - lip * h) / 2, floor[pair])
@@ -504,32 +507,32 @@ def clearance(mechanism, scale, model, margin=1.0, tol=DEFAULT_TOL, samples=GRID
     pair_bound = np.full(P, np.inf)
     np.minimum.at(pair_bound, pair, bound)
     below = bound < margin
-    return ClearanceResult(margin, _by_parts(model, best, arg, pair_bound, pair[below],
-                                             lo[below], hi[below]), ev, evaluations)
+    return ClearanceResult(margin, _by_parts(model, group, labels, best, arg, pair_bound,
+                                             pair[below], lo[below], hi[below]),
+                           ev, evaluations)
 
 
 def _part_groups(model):
-    """(P,) index of the pair of parts of each capsule pair."""
+    """(P,) index of the pair of parts of each capsule pair, and the pairs of part labels
+    (each in _label_key order) by index."""
     keys = {}
-    return np.array([keys.setdefault(tuple(sorted((model.names[i][0], model.names[j][0]))),
-                                     len(keys)) for i, j in model.pairs])
+    group = [keys.setdefault(tuple(sorted((model.names[i][0], model.names[j][0]),
+                                          key=_label_key)), len(keys))
+             for i, j in model.pairs]
+    return np.array(group), list(keys)
 
 
-def _by_parts(model, best, arg, pair_bound, pair_below, lo_below, hi_below):
-    """ClearancePair per pair of parts (the labels of the capsules' names)."""
-    groups = {}
-    for p, (i, j) in enumerate(model.pairs):
-        key = tuple(sorted((model.names[i][0], model.names[j][0]), key=_label_key))
-        groups.setdefault(key, []).append(p)
+def _by_parts(model, group, labels, best, arg, pair_bound, pair_below, lo_below, hi_below):
+    """ClearancePair per pair of parts (group, labels from _part_groups)."""
     out = []
-    for key, members in groups.items():
-        members = np.array(members)
+    for g, key in enumerate(labels):
+        members = np.flatnonzero(group == g)
         k = members[np.argmin(best[members])]
         mask = np.isin(pair_below, members)
         spans = _merge(lo_below[mask], hi_below[mask])
         i, j = model.pairs[k]
         names = (model.names[i][1], model.names[j][1])
-        if _label_key(model.names[i][0]) > _label_key(model.names[j][0]):
+        if model.names[i][0] != key[0]:
             names = names[::-1]
         out.append(ClearancePair(key, float(best[k]), math.degrees(arg[k]) % 360.0,
                                  float(pair_bound[members].min()), spans, names))

@@ -28,8 +28,8 @@ import time
 import numpy as np
 
 from .bodies import LinkLayout, PhysicalParameters, link_dimensions
-from .clearance import _pose_arrays, body_model, clearance, link_home_frames
-from .physical import segment_distance
+from .clearance import (_pair_clearances, _pose_arrays, body_model, clearance,
+                        link_home_frames, placed_capsules)
 
 __all__ = ["CollisionFreeDesign", "SearchCancelled", "collision_free_design",
            "joint_segments", "connection_points_from_segments"]
@@ -93,38 +93,31 @@ class _SampledClearance:
 
     def __init__(self, mechanism, scale, dh, physical, samples):
         self.mechanism, self.scale, self.dh, self.physical = mechanism, scale, dh, physical
-        self.origins, self.rotations = link_home_frames(mechanism, scale)
+        self.frames = link_home_frames(mechanism, scale)
         thetas = np.linspace(0.0, 2 * math.pi, samples, endpoint=False)
         self.rot, self.v = _pose_arrays(mechanism, thetas, scale)   # (N, T, 3, 3), (N, T, 3)
         self.pairs = None
         self.evaluations = 0
 
     def __call__(self, cp):
-        """(per-pair minimum clearance (P,), part-pair labels, sum of arm lengths mm) or
-        None if the connection points give no valid link."""
+        """(per-pair minimum clearance (P,) mm, sum of the arm lengths mm) for connection
+        points cp (N, 2) mm, or None if they give no valid link."""
         try:
             dims = link_dimensions(self.dh, cp, self.physical)
             layouts = [LinkLayout(d) for d in dims]
         except ValueError:
             return None
-        if self.pairs is None:
+        if self.pairs is None:   # the pairs depend only on the number of links
             m = body_model(self.mechanism, self.scale, dims, split_arms=False)
-            self.link, self.pairs, self.names = m.link, m.pairs, m.names
+            self.pairs = m.pairs
             self.radii = m.radius[m.pairs[:, 0]] + m.radius[m.pairs[:, 1]]
-        starts, ends, arm = [], [], 0.0
-        for i, lay in enumerate(layouts):
-            for p, q, _ in lay.capsules().values():
-                starts.append(self.origins[i] + self.rotations[i] @ p)
-                ends.append(self.origins[i] + self.rotations[i] @ q)
-            arm += float(np.linalg.norm(lay.arm[1] - lay.arm[0]))
-        starts, ends = np.array(starts), np.array(ends)
-        r = self.rot[self.link]
-        s = np.einsum("ktij,kj->kti", r, starts) + self.v[self.link]
-        e = np.einsum("ktij,kj->kti", r, ends) + self.v[self.link]
-        ia, ib = self.pairs[:, 0], self.pairs[:, 1]
-        d = segment_distance(s[ia], e[ia], s[ib], e[ib])[0]
+        link, start, end, _, _ = placed_capsules(self.frames, layouts, split_arms=False)
+        values = _pair_clearances(self.rot, self.v, np.array(link), np.array(start),
+                                  np.array(end), self.pairs[:, 0], self.pairs[:, 1],
+                                  self.radii)
         self.evaluations += 1
-        return d.min(axis=1) - self.radii, arm
+        arm = sum(float(np.linalg.norm(lay.arm[1] - lay.arm[0])) for lay in layouts)
+        return values.min(axis=1), arm
 
 
 def _check_progress(progress, fraction, text):
@@ -147,12 +140,13 @@ def _search_at_scale(mechanism, scale, physical, margin, joint_length, connectio
     reach = np.abs(dh[:, 0]) / 2 + 3 * lengths
 
     def cost(c, s, target):
+        """(penalty + arm length, smallest sampled clearance, arm length)."""
         value = sampled(connection_points_from_segments(dh, c, s, lengths))
         if value is None:
-            return math.inf, -math.inf
+            return math.inf, -math.inf, math.inf
         per_pair, arm = value
         shortfall = np.maximum(0.0, target - per_pair)
-        return 1e3 * float((shortfall ** 2).sum()) + arm, float(per_pair.min())
+        return 1e3 * float((shortfall ** 2).sum()) + arm, float(per_pair.min()), arm
 
     target = margin + TARGET_BUFFER
     # 1. combinatorial seed from the given design: per joint, both stackings and the segment
@@ -161,7 +155,7 @@ def _search_at_scale(mechanism, scale, physical, margin, joint_length, connectio
                   + [foot + side * lengths[j] / 2 for foot in (0.0, -dh[j, 0])
                      for side in (-1.0, 1.0)] for j in range(N)]
     best_c, best_s = centres.copy(), stackings.copy()
-    best_cost, _ = cost(best_c, best_s, target)
+    best = cost(best_c, best_s, target)
     sweeps = 0
     changed = True
     while changed and sweeps < 4:
@@ -175,40 +169,41 @@ def _search_at_scale(mechanism, scale, physical, margin, joint_length, connectio
                     c, s = best_c.copy(), best_s.copy()
                     c[j] = position
                     s[j] = s_j
-                    value, _ = cost(c, s, target)
-                    if value < best_cost - 1e-9:
-                        best_cost, best_c, best_s, changed = value, c, s, True
+                    value = cost(c, s, target)
+                    if value[0] < best[0] - 1e-9:
+                        best, best_c, best_s, changed = value, c, s, True
     # 2. continuous improvement of the centres, 3. certificate
     from scipy.optimize import minimize
     result = None
     for attempt in range(4):
-        _check_progress(progress, share[0] + (share[1] - share[0]) * (0.4 + 0.15 * attempt),
-                        f"refining the connection points (target {target:.2f} mm)")
+        text = f"refining the connection points (target {target:.2f} mm)"
+        fraction = share[0] + (share[1] - share[0]) * (0.4 + 0.15 * attempt)
+        _check_progress(progress, fraction, text)
         calls = [0]
 
         def objective(c):
             calls[0] += 1
             if calls[0] % 50 == 0:
-                _check_progress(progress, share[0] + (share[1] - share[0]) * (
-                    0.4 + 0.15 * attempt), f"refining the connection points "
-                    f"(target {target:.2f} mm)")
+                _check_progress(progress, fraction, text)
             return cost(c, best_s, target)[0]
 
         bounds = list(zip(midpoints - reach, midpoints + reach))
         opt = minimize(objective, best_c, method="Powell", bounds=bounds,
                        options={"xtol": 0.05, "ftol": 1e-6, "maxfev": 800})
-        if opt.fun <= cost(best_c, best_s, target)[0]:
-            best_c = np.asarray(opt.x, dtype=float)
+        improved = cost(np.asarray(opt.x, dtype=float), best_s, target)
+        if attempt:   # the target changed: the best so far has another cost now
+            best = cost(best_c, best_s, target)
+        if improved[0] <= best[0]:
+            best_c, best = np.asarray(opt.x, dtype=float), improved
         cp = connection_points_from_segments(dh, best_c, best_s, lengths)
         dims = link_dimensions(dh, cp, physical)
         result = clearance(mechanism, scale, body_model(mechanism, scale, dims), margin=margin)
         if result.collision_free:
             break
-        sampled_min = cost(best_c, best_s, target)[1]
-        if sampled_min < margin:       # the sampled search itself did not reach the margin
+        if best[1] < margin:       # the sampled search itself did not reach the margin
             break
         target += max(0.1, margin - result.lower_bound)
-    arm = sampled(cp)[1]
+    arm = best[2]
     return cp, result, arm, sampled.evaluations
 
 
