@@ -20,6 +20,7 @@ from kinematics.clearance import body_model, clearance
 from kinematics.collision_free import collision_free_design
 
 from .mechanism_document import mechanism_parts
+from .workflow import _quantity, connection_points_mm, transaction
 
 __all__ = ["printed_parts", "clearance_report", "make_collision_free", "document_mechanism",
            "sheet_physical_parameters", "solid_sweep"]
@@ -33,13 +34,10 @@ def printed_parts(doc):
 
 
 def document_mechanism(doc, motion=None):
-    """The document's kinematics (RationalMechanism) and scale (mm per unit)."""
+    """The document's kinematics (the Motion driver's RationalMechanism, shared: do not
+    modify it) and scale (mm per unit)."""
     motion, _, _ = mechanism_parts(doc, motion)
-    try:
-        mechanism = RationalMechanism.from_dict(json.loads(motion.MechanismData))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{motion.Label}: mechanism data is not valid JSON: {exc}") from None
-    return mechanism, float(motion.Scale)
+    return motion.Proxy.mechanism(motion), float(motion.Scale)
 
 
 def _link_dimensions(links):
@@ -66,14 +64,8 @@ def clearance_report(doc, margin=1.0):
 
 def sheet_physical_parameters(sheet):
     """PhysicalParameters from the Design sheet's cells (mm)."""
-    values = {}
-    for name, _, _ in PHYSICAL_DEFAULTS:
-        value = getattr(sheet.get(name), "Value", sheet.get(name))
-        if isinstance(value, str) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value):
-            raise ValueError(f"Design cell {name} is not a number: {value!r}")
-        values[name] = float(value)
-    return PhysicalParameters(**values)
+    return PhysicalParameters(**{name: _quantity(sheet.get(name), name)
+                                 for name, _, _ in PHYSICAL_DEFAULTS})
 
 
 def make_collision_free(doc, margin=1.0, progress=None):
@@ -83,8 +75,7 @@ def make_collision_free(doc, margin=1.0, progress=None):
     collision_free_design (return False to cancel: SearchCancelled, the document untouched).
     Returns the CollisionFreeDesign; ValueError (best clearance, a scale that works) when no
     design at this scale reaches the margin."""
-    from .workflow import connection_points_mm, transaction
-    motion, links, sheet = mechanism_parts(doc)
+    motion, _, sheet = mechanism_parts(doc)
     if sheet is None:
         raise ValueError("the document has no Design spreadsheet")
     mechanism, scale = document_mechanism(doc, motion)
@@ -97,8 +88,9 @@ def make_collision_free(doc, margin=1.0, progress=None):
             for which, value in ((0, cp0), (1, cp1)):
                 sheet.set(sheet.getCellFromAlias(f"cp{which}_{i}"), f"={value:.9f} mm")
         doc.recompute()
-        mechanism.set_connection_points(np.asarray(result.connection_points) / scale)
-        motion.MechanismData = json.dumps(mechanism.to_dict())
+        updated = RationalMechanism.from_dict(mechanism.to_dict())  # the shared one stays
+        updated.set_connection_points(np.asarray(result.connection_points) / scale)
+        motion.MechanismData = json.dumps(updated.to_dict())
     return result
 
 
@@ -113,21 +105,21 @@ class SolidSweep:
         self.angles = []
 
 
-def solid_sweep(doc, step=2.0, near=5.0):
-    """Check the printed parts' OCC solids at every `step` degrees of the driving joint (a
-    sampled cross-check of clearance_report, which is certified): common volume of every
-    pair, distToShape of the pairs that share no joint.  Pairs whose bounding boxes stay
-    `near` mm apart are skipped (they neither overlap nor come closer).  The assembly is
-    put back where it was.  Returns a SolidSweep."""
+def solid_sweep(doc, step=2.0, near=5.0, extra_angles=()):
+    """Check the printed parts' OCC solids at every `step` degrees of the driving joint and
+    at extra_angles (a sampled cross-check of clearance_report, which is certified): common
+    volume of every pair, distToShape of the pairs that share no joint.  Pairs whose
+    bounding boxes stay `near` mm apart are skipped (they neither overlap nor come closer).
+    The assembly is put back where it was.  Returns a SolidSweep."""
     motion, parts, _ = mechanism_parts(doc)
-    if not (math.isfinite(step) and 0 < step <= 360):
+    if not (isinstance(step, (int, float)) and math.isfinite(step) and 0 < step <= 360):
         raise ValueError(f"step must be between 0 and 360 degrees, got {step!r}")
     start_angle = float(motion.Angle)
     n = len(parts)
     result = SolidSweep()
     try:
-        for k in range(int(math.ceil(360.0 / step - 1e-9))):
-            angle = k * step
+        grid = [k * step for k in range(int(math.ceil(360.0 / step - 1e-9)))]
+        for angle in grid + [float(a) for a in extra_angles]:
             motion.Angle = angle
             doc.recompute()
             result.angles.append(angle)

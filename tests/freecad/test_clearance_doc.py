@@ -9,7 +9,6 @@ the report reads the document's cells, make_collision_free is one undo step and 
 cancelled without a trace.
 """
 
-import itertools
 import json
 
 import numpy as np
@@ -44,37 +43,14 @@ def prototype(request):
     App.closeDocument(doc.Name)
 
 
-def _overlaps_and_gaps(doc, motion, angles):
-    """Largest common volume of any two parts (mm^3) and smallest distance of two parts
-    that share no joint (mm), over the angles."""
-    parts = freecad_rl.printed_parts(doc)
-    n = len(parts)
-    worst_volume, worst_gap = 0.0, np.inf
-    for angle in angles:
-        motion.Angle = float(angle)
-        doc.recompute()
-        shapes = [p.Shape for p in parts]
-        for i, j in itertools.combinations(range(n), 2):
-            adjacent = (j - i) % n in (1, n - 1)
-            box_i, box_j = shapes[i].BoundBox, shapes[j].BoundBox
-            grown = App.BoundBox(box_i)
-            grown.enlarge(MARGIN)
-            if not grown.intersect(box_j):
-                continue  # farther apart than the margin: neither overlap nor too close
-            worst_volume = max(worst_volume, shapes[i].common(shapes[j]).Volume)
-            if not adjacent:
-                worst_gap = min(worst_gap, shapes[i].distToShape(shapes[j])[0])
-    return worst_volume, worst_gap
-
-
 def test_solids_never_overlap_over_the_cycle(prototype):
     doc, motion = prototype
     report = freecad_rl.clearance_report(doc, margin=MARGIN)
     assert report.collision_free, report.text()
-    angles = list(range(0, 360, 2)) + [p.angle for p in report.pairs]
-    volume, gap = _overlaps_and_gaps(doc, motion, angles)
-    assert volume < 1e-6, f"parts share {volume} mm^3"
-    assert gap >= 0.9 * MARGIN, f"parts that share no joint come {gap} mm close"
+    sweep = freecad_rl.solid_sweep(doc, step=2.0, extra_angles=[p.angle for p in report.pairs])
+    assert len(sweep.angles) == 180 + len(report.pairs)
+    assert sweep.overlap < 1e-6, f"parts share {sweep.overlap} mm^3 at {sweep.overlap_angle}"
+    assert sweep.gap >= 0.9 * MARGIN, f"parts that share no joint come {sweep.gap} mm close"
 
 
 def test_capsules_contain_the_solids(prototype):
