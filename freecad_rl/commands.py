@@ -129,9 +129,10 @@ class CollisionCheckCommand(_MechanismPanelCommand):
     def GetResources(self):
         return {"Pixmap": resources.icon_path("CollisionCheck.svg"),
                 "MenuText": "Collision check...",
-                "ToolTip": "Check the physical model for self-collisions over the full "
-                           "cycle; list the colliding angles and segment pairs, and move the "
-                           "mechanism to a collision to see the links involved"}
+                "ToolTip": "Certified clearance of the printed parts over the full cycle "
+                           "(pairs, angles below the margin, a plot) and the line model's "
+                           "self-collisions; move the mechanism to a contact to see the "
+                           "links involved"}
 
 
 class MakeCollisionFreeCommand(_MechanismPanelCommand):
