@@ -51,8 +51,9 @@ if str(HERE) not in sys.path:
 
 # bench_core also puts the repository root on sys.path
 from bench_collision import reference_to_our_connection_points  # noqa: E402
-from bench_core import (REPO, VENV, _clean_env, ensure_reference_venv,  # noqa: E402
-                        line_deviation, run_reference, timed, unit_lines)
+from bench_core import (REFERENCE_HEADER, REPO, VENV, _clean_env,  # noqa: E402
+                        ensure_reference_venv, line_deviation, run_reference, timed,
+                        unit_lines)
 
 if str(REPO / "examples") not in sys.path:
     sys.path.insert(0, str(REPO / "examples"))
@@ -85,40 +86,21 @@ REFERENCE_SCIPY = "scipy>=1.10.0"
 # The reference side: run by the venv's python.  Only public API calls of rational_linkages.
 # --------------------------------------------------------------------------------------------
 
-REFERENCE_PRELUDE = r'''
-import importlib.metadata, json, platform, sys, time, warnings
-import numpy as np
-import sympy
-from rational_linkages import (CollisionFreeOptimization, DualQuaternion, LineSegment,
-                               MotionInterpolation, RationalCurve, RationalMechanism)
-try:  # in 3.0.1 the name FactorizationProvider in the package is the module of that class
-    from rational_linkages.FactorizationProvider import FactorizationProvider
-except ImportError:
-    from rational_linkages import FactorizationProvider
+REFERENCE_PRELUDE = REFERENCE_HEADER + r'''
+from rational_linkages import CollisionFreeOptimization
 
 warnings.simplefilter("ignore")
-inp = json.load(open(sys.argv[1]))
-
-def build(case):
-    LineSegment.reset_counter()  # documented: call when building several mechanisms
-    if case["kind"] == "poses":
-        c = MotionInterpolation.interpolate([DualQuaternion(p) for p in case["poses"]])
-    else:
-        c = RationalCurve.from_coeffs(np.array(case["coeffs"], dtype=float))
-    return RationalMechanism(FactorizationProvider().factorize_motion_curve(c))
 '''
 
 REFERENCE_AXES = REFERENCE_PRELUDE + r'''
-out = {"versions": {"python": platform.python_version(), "numpy": np.__version__,
-                    "sympy": sympy.__version__,
-                    "rational_linkages": importlib.metadata.version("rational-linkages")},
-       "axes": [[np.asarray(l.screw, dtype=float).tolist() for l in build(c).get_screw_axes()]
-                for c in inp["cases"]]}
+out = {"versions": VERSIONS,
+       "axes": [[np.asarray(l.screw, dtype=float).tolist()
+                 for l in build(c)[1].get_screw_axes()] for c in inp["cases"]]}
 json.dump(out, open(sys.argv[2], "w"))
 '''
 
 REFERENCE_SEARCH = REFERENCE_PRELUDE + r'''
-m = build(inp["case"])
+m = build(inp["case"])[1]
 t0 = time.perf_counter()
 params = CollisionFreeOptimization(m).optimize(
     "combinatorial_search", step_length=inp["step_length"],

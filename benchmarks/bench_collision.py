@@ -62,8 +62,8 @@ if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
 
 # bench_core also puts the repository root on sys.path
-from bench_core import (REPO, VENV, ensure_reference_venv, line_deviation,  # noqa: E402
-                        run_reference, unit_lines)
+from bench_core import (REFERENCE_HEADER, REPO, VENV, ensure_reference_venv,  # noqa: E402
+                        line_deviation, run_reference, unit_lines)
 
 if str(REPO / "examples") not in sys.path:
     sys.path.insert(0, str(REPO / "examples"))
@@ -98,31 +98,12 @@ TARGET_RATIO = 100.0
 # The reference side: run by the venv's python.  Only public API calls of rational_linkages.
 # --------------------------------------------------------------------------------------------
 
-REFERENCE_SNIPPET = r'''
-import contextlib, importlib.metadata, io, json, platform, sys, time, warnings
-import numpy as np
-import sympy
-from rational_linkages import (DualQuaternion, LineSegment, MotionInterpolation,
-                               PointHomogeneous, RationalCurve, RationalMechanism)
-try:  # in 3.0.1 the name FactorizationProvider in the package is the module of that class
-    from rational_linkages.FactorizationProvider import FactorizationProvider
-except ImportError:
-    from rational_linkages import FactorizationProvider
+REFERENCE_SNIPPET = REFERENCE_HEADER + r'''
+import contextlib, io
+from rational_linkages import PointHomogeneous
 
 warnings.simplefilter("ignore")
-inp = json.load(open(sys.argv[1]))
-out = {"versions": {"python": platform.python_version(), "numpy": np.__version__,
-                    "sympy": sympy.__version__,
-                    "rational_linkages": importlib.metadata.version("rational-linkages")},
-       "cases": []}
-
-def build(case):
-    LineSegment.reset_counter()  # documented: call when building several mechanisms
-    if case["kind"] == "poses":
-        c = MotionInterpolation.interpolate([DualQuaternion(p) for p in case["poses"]])
-    else:
-        c = RationalCurve.from_coeffs(np.array(case["coeffs"], dtype=float))
-    return c, RationalMechanism(FactorizationProvider().factorize_motion_curve(c))
+out = {"versions": VERSIONS, "cases": []}
 
 def euclid(p):
     return np.asarray(p.normalized_euclidean(), dtype=float).tolist()

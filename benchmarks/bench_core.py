@@ -209,22 +209,38 @@ def ensure_reference_venv():
 # The reference side: run by the venv's python.  Only public API calls of rational_linkages.
 # --------------------------------------------------------------------------------------------
 
-REFERENCE_SNIPPET = r'''
-import json, sys, time, platform, importlib.metadata, warnings
+#: The start of every reference-side script: imports, the input (argv[1], JSON), VERSIONS
+#: (of Python, numpy, sympy and the package) and build(case) -> (curve, mechanism) for a case
+#: {"kind": "poses", "poses": [...]} or {"kind": "coeffs", "coeffs": 8 x (n+1)}.
+REFERENCE_HEADER = r'''
+import importlib.metadata, json, platform, sys, time, warnings
 import numpy as np
 import sympy
-import rational_linkages as rl
-from rational_linkages import RationalCurve, RationalMechanism, MotionInterpolation, DualQuaternion
+from rational_linkages import (DualQuaternion, LineSegment, MotionInterpolation, RationalCurve,
+                               RationalMechanism)
 try:  # in 3.0.1 the name FactorizationProvider in the package is the module of that class
     from rational_linkages.FactorizationProvider import FactorizationProvider
 except ImportError:
     from rational_linkages import FactorizationProvider
 
 inp = json.load(open(sys.argv[1]))
+VERSIONS = {"python": platform.python_version(), "numpy": np.__version__,
+            "sympy": sympy.__version__,
+            "rational_linkages": importlib.metadata.version("rational-linkages")}
+
+def build(case):
+    LineSegment.reset_counter()  # documented: call when building several mechanisms
+    if case["kind"] == "poses":
+        c = MotionInterpolation.interpolate([DualQuaternion(p) for p in case["poses"]])
+    else:
+        c = RationalCurve.from_coeffs(np.array(case["coeffs"], dtype=float))
+    return c, RationalMechanism(FactorizationProvider().factorize_motion_curve(c))
+'''
+
+REFERENCE_SNIPPET = REFERENCE_HEADER + r'''
+import rational_linkages as rl
 reps = inp["repeat"]
-out = {"versions": {"python": platform.python_version(), "numpy": np.__version__,
-                    "sympy": sympy.__version__,
-                    "rational_linkages": importlib.metadata.version("rational-linkages")}}
+out = {"versions": VERSIONS}
 
 def timed(fn):
     fn()  # warm-up, untimed
