@@ -2,8 +2,8 @@
 """Certified body clearance (kinematics.clearance) and the collision-free search
 (kinematics.collision_free) against an independent brute-force oracle.
 
-The oracle, written here and sharing no code with kinematics.clearance or
-kinematics.physical.segment_distance, moves the capsules of a CapsuleModel (home positions
+The oracle, sharing no code with kinematics.clearance or kinematics.physical.segment_distance
+(its segment distance is kin_support.segment_segment_distance), moves the capsules of a CapsuleModel (home positions
 in the base frame, mm) with the link poses of mechanism.link_poses(t) (rotation matrix and
 translation times the scale) at dense angles of joint 0, and measures the exact distance of
 two segments: the squared distance is a convex quadratic on the parameter square, so its
@@ -29,7 +29,7 @@ from kinematics.bodies import LinkLayout, PhysicalParameters, link_dimensions  #
 from kinematics.clearance import (DEFAULT_TOL, REPORT_WINDOW, _speed_bounds,  # noqa: E402
                                   body_model, clearance, joint_rate_bounds, line_model)
 from kinematics.collision_free import collision_free_design  # noqa: E402
-from kin_support import generic_product  # noqa: E402
+from kin_support import generic_product, segment_segment_distance  # noqa: E402
 from paper import (BENNETT_DEMO_SCALE, SIX_R_DEMO_SCALE, bennett_mechanism,  # noqa: E402
                    six_r_mechanism)
 
@@ -41,45 +41,6 @@ EPS = 1e-6              # mm
 
 
 # --- oracle -----------------------------------------------------------------------------------
-
-def _dot(x, y):
-    """Dot products of component-first arrays (3, ...)."""
-    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
-
-
-def _point_to_segment2(x, a, b):
-    """Squared distance of points x from segments [a, b] (a == b allowed), component-first."""
-    d = b - a
-    dd = _dot(d, d)
-    w = x - a
-    u = np.clip(_dot(w, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    y = w - u * d
-    return _dot(y, y)
-
-
-def segment_gap(p0, p1, q0, q1):
-    """Exact distance of the segments [p0, p1] and [q0, q1] (arrays (..., 3)).
-
-    |r + s d1 - u d2|^2 (r = p0 - q0) is convex on [0, 1]^2: its minimum is the solution of
-    a s - b u = -e, b s - c u = -f if that is inside the square (and the lines are not
-    parallel), else on the boundary, where one parameter is 0 or 1.
-    """
-    p0, p1, q0, q1 = (np.ascontiguousarray(np.moveaxis(x, -1, 0)) for x in (p0, p1, q0, q1))
-    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
-    a, b, c = _dot(d1, d1), _dot(d1, d2), _dot(d2, d2)
-    e, f = _dot(d1, r), _dot(d2, r)
-    det = a * c - b * b
-    skew = det > 1e-12 * a * c
-    safe = np.where(skew, det, 1.0)
-    s = (b * f - e * c) / safe
-    u = (a * f - b * e) / safe
-    inside = skew & (s >= 0) & (s <= 1) & (u >= 0) & (u <= 1)
-    y = r + s * d1 - u * d2
-    squared = np.where(inside, _dot(y, y), np.inf)
-    for x, (a0, a1) in ((p0, (q0, q1)), (p1, (q0, q1)), (q0, (p0, p1)), (q1, (p0, p1))):
-        squared = np.minimum(squared, _point_to_segment2(x, a0, a1))
-    return np.sqrt(squared)
-
 
 def link_motion(mechanism, thetas, scale):
     """Rotations (N, T, 3, 3) and translations (N, T, 3) mm of the links at angles thetas
@@ -101,8 +62,8 @@ def oracle_grid(mechanism, scale, model, thetas, chunk=150):
     out = np.empty((len(ia), len(thetas)))
     for k in range(0, len(ia), chunk):
         a, b = ia[k:k + chunk], ib[k:k + chunk]
-        out[k:k + chunk] = (segment_gap(ends[0][a], ends[1][a], ends[0][b], ends[1][b])
-                            - (model.radius[a] + model.radius[b])[:, None])
+        gap = segment_segment_distance(ends[0][a], ends[1][a], ends[0][b], ends[1][b])
+        out[k:k + chunk] = gap - (model.radius[a] + model.radius[b])[:, None]
     return out
 
 
@@ -115,7 +76,7 @@ def oracle_at(mechanism, scale, model, pair_index, thetas):
         r, v = rot[model.link[caps], cols], shift[model.link[caps], cols]
         ends.append((np.einsum("qij,qj->qi", r, model.start[caps]) + v,
                      np.einsum("qij,qj->qi", r, model.end[caps]) + v))
-    gap = segment_gap(ends[0][0], ends[0][1], ends[1][0], ends[1][1])
+    gap = segment_segment_distance(ends[0][0], ends[0][1], ends[1][0], ends[1][1])
     return gap - model.radius[model.pairs[pair_index, 0]] - model.radius[model.pairs[pair_index, 1]]
 
 
