@@ -139,7 +139,6 @@ class LinkLayout:
 
     def __init__(self, dim):
         check_dimensions(dim)
-        self.dimensions = dim
         z = np.array([0.0, 0.0, 1.0])
         rad = math.radians(dim.alpha)
         u = np.array([0.0, -math.sin(rad), math.cos(rad)])
@@ -164,8 +163,6 @@ class LinkLayout:
         self.knuckle_radius = KNUCKLE_FACTOR * dim.arm_radius
         self.knuckles = (z * z_own, foot + u * w_own)
         self.arm = (self.knuckles[0], self.knuckles[1], dim.arm_radius)
-        self.axis_own = (np.zeros(3), z)   # point and direction of joint axis i
-        self.axis_next = (foot, u)         # and of joint axis i+1
 
     def capsules(self):
         """Capsules that contain the solid: name -> (start, end, radius).
