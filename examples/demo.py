@@ -28,8 +28,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from kinematics import (FactorizationProvider, MotionInterpolation,  # noqa: E402
                         RationalMechanism)
 from kinematics.lines import line_angle, line_distance  # noqa: E402
-from kinematics.bodies import PhysicalParameters, link_dimensions  # noqa: E402
-from kinematics.clearance import body_model, clearance  # noqa: E402
 from kinematics.collision_free import collision_free_design  # noqa: E402
 from paper import (BENNETT_DEMO_SCALE, SIX_R_DEMO_SCALE, bennett_curve,  # noqa: E402
                    load_examples)
@@ -105,11 +103,8 @@ def report(m, name, scale):
     print(f"design at scale {scale:g} (mm, degrees; joint segments of "
           f"{design.joint_length:g} mm):")
     print(design.table())
-    start = time.perf_counter()
-    dims = link_dimensions(design.dh, design.connection_points, PhysicalParameters())
-    result = clearance(m, scale, body_model(m, scale, dims), margin=1.0)
-    elapsed = (time.perf_counter() - start) * 1e3
-    print(f"clearance of the printed parts over the cycle ({elapsed:.0f} ms, certified):")
+    result = found.clearance  # the search's certificate of exactly these connection points
+    print("clearance of the printed parts over the cycle (certified):")
     print(result.text())
     for pair in result.pairs:
         print(f"  {pair.parts[0]}-{pair.parts[1]}: {pair.min_clearance:8.3f} mm at "
