@@ -648,7 +648,7 @@ class AnimatePanel(_Panel):
     def __init__(self, doc):
         super().__init__()
         self.doc = doc
-        self.motion = workflow.mechanism_parts(doc)[0]  # ValueError without a mechanism
+        self.motion = mechanism_parts(doc)[0]  # ValueError without a mechanism
         self.original_angle = float(self.motion.Angle)
         self.undo = _UndoStep(doc, "Animate mechanism")
         self.frame_times = []
@@ -901,7 +901,7 @@ class CollisionPanel(_Panel):
     def __init__(self, doc, run=True):
         super().__init__()
         self.doc = doc
-        self.motion = workflow.mechanism_parts(doc)[0]  # ValueError without a mechanism
+        self.motion = mechanism_parts(doc)[0]  # ValueError without a mechanism
         self.original_angle = float(self.motion.Angle)
         self.undo = _UndoStep(doc, "Collision check")
         self.records = None
@@ -1131,7 +1131,7 @@ class CollisionFreePanel(_Panel):
     def __init__(self, doc):
         super().__init__()
         self.doc = doc
-        self.motion = workflow.mechanism_parts(doc)[0]  # ValueError without a mechanism
+        self.motion = mechanism_parts(doc)[0]  # ValueError without a mechanism
         self.running = False
         self._cancel_requested = False
         self.result = None
@@ -1295,8 +1295,7 @@ class PhysicalModelPanel(_Panel):
     def __init__(self, doc):
         super().__init__()
         self.doc = doc
-        self.motion = workflow.mechanism_parts(doc)[0]  # ValueError without a mechanism
-        _, self.links, self.sheet = mechanism_parts(doc)
+        self.motion, self.links, self.sheet = mechanism_parts(doc)  # ValueError without one
         if self.sheet is None:
             raise ValueError("the document has no Design spreadsheet")
         self.scale = float(self.motion.Scale)
