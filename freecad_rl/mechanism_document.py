@@ -3,14 +3,17 @@
 
 make_mechanism(mechanism) creates
 * a Spreadsheet labelled "Design": one row per link (aliases d_i, a_i, alpha_i, cp0_i, cp1_i,
-  mm and degrees), and the cells joint_length, scale and the physical parameters of the links
-  (hub_radius, pin_radius, clearance, axial_gap, arm_radius);
-* link features Link0..Link{N-1} (loop order) whose dimensions are bound by expressions to
-  those cells and whose solids are built by freecad_rl.link_geometry;
-* an App::Part labelled "Assembly" holding the links, the joint axes (a line model), the tool
-  path and the tool frame;
+  mm and degrees), and the cells joint_length, scale, joint_style (text: pin, M3 or M4), the
+  physical parameters of the parts (kinematics.bodies.PHYSICAL_DEFAULTS) and the printer's
+  bed (bed_x, bed_y, bed_z);
+* link features Link0..Link{N-1} (loop order) and pin features Pin0..Pin{N-1} (pin j holds
+  joint j and moves with link j-1), whose dimensions are bound by expressions to those cells
+  and whose solids are built by freecad_rl.link_geometry;
+* an App::Part labelled "Assembly" holding the links, the pins, the joint axes (a line
+  model), the tool path and the tool frame;
 * a driver labelled "Motion" (property Angle: degrees of joint 0, 0 = home): on recompute it
-  places every link exactly from the kinematics.  Placement-only changes never rebuild a link.
+  places every link and pin exactly from the kinematics.  Placement-only changes never
+  rebuild a part.
 """
 
 import json
@@ -22,24 +25,28 @@ import FreeCAD as App
 import Part
 
 from kinematics import RationalMechanism
-from kinematics.bodies import PHYSICAL_DEFAULTS
+from kinematics.bodies import JOINT_STYLES, PHYSICAL_DEFAULTS, LinkDimensions
 from kinematics.physical import dh_frames
 
 from .proxies import FeatureProxy, IconViewProvider, proxy_type
-from kinematics.bodies import LinkDimensions
-
-from .link_geometry import link_solid
+from .link_geometry import link_solid, pin_solid
 from .line_model import make_line_model
 
-__all__ = ["make_mechanism", "printable_scale", "mechanism_parts", "find_motion", "proxy_type", "LINK_TYPE", "MOTION_TYPE",
-           "PHYSICAL_DEFAULTS", "pose_placement"]
+__all__ = ["make_mechanism", "printable_scale", "mechanism_parts", "joint_pins", "find_motion",
+           "proxy_type", "LINK_TYPE", "PIN_TYPE", "MOTION_TYPE", "PHYSICAL_DEFAULTS",
+           "BED_DEFAULTS", "pose_placement"]
 
 LINK_TYPE = "RationalLinkages::Link"
+PIN_TYPE = "RationalLinkages::Pin"
 MOTION_TYPE = "RationalLinkages::Motion"
 #: Printable size (mm) of the home configuration's bounding box for scale=None.
 PRINTABLE_SIZE_MM = 150.0
 #: With scale=None and collision_free=True: the search may grow the scale up to this factor.
 AUTOMATIC_SCALE_RANGE = 3.0
+#: The printer's build volume (mm): cells of the Design sheet.
+BED_DEFAULTS = (("bed_x", 220.0, "printer bed width"), ("bed_y", 220.0, "printer bed depth"),
+                ("bed_z", 250.0, "printer build height"))
+PIN_COLOR = (0.75, 0.75, 0.78)
 LINK_COLORS = [(0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19),
                (0.93, 0.69, 0.13), (0.49, 0.18, 0.56), (0.30, 0.75, 0.93)]
 
@@ -64,12 +71,25 @@ _LINK_PROPERTIES = (
     ("AxialGap", "App::PropertyLength", "Physical", "gap between the hubs of a joint",
      "axial_gap"),
     ("ArmRadius", "App::PropertyLength", "Physical", "radius of the arm", "arm_radius"),
+    ("JointStyle", "App::PropertyString", "Physical",
+     "how the joints are held: pin (printed snap pins), M3 or M4 (screw and nut)",
+     "joint_style"),
+    ("PinHeadRadius", "App::PropertyLength", "Physical", "radius of a pin's head",
+     "pin_head_radius"),
+    ("PinHeadHeight", "App::PropertyLength", "Physical", "height of a pin's head",
+     "pin_head_height"),
+    ("SnapLip", "App::PropertyLength", "Physical",
+     "how far a pin's snap lip stands out over the pin", "snap_lip"),
 )
 _DIMENSION_OF = {"NormalLength": "a", "Twist": "alpha", "Offset": "d", "OffsetNext": "d_next",
                  "CP0": "cp0",
                  "CP1": "cp1", "CP1Prev": "cp1_prev", "CP0Next": "cp0_next",
                  "HubRadius": "hub_radius", "PinRadius": "pin_radius",
-                 "Clearance": "clearance", "AxialGap": "axial_gap", "ArmRadius": "arm_radius"}
+                 "Clearance": "clearance", "AxialGap": "axial_gap", "ArmRadius": "arm_radius",
+                 "JointStyle": "joint_style", "PinHeadRadius": "pin_head_radius",
+                 "PinHeadHeight": "pin_head_height", "SnapLip": "snap_lip"}
+_PHYSICAL_VALUES = dict(((name, value) for name, value, _ in PHYSICAL_DEFAULTS),
+                        joint_style=JOINT_STYLES[0])
 
 
 def printable_scale(mechanism):
@@ -122,7 +142,10 @@ def _make_design_sheet(doc, design):
     params = [("joint_length", f"={design.joint_length:g} mm",
                "joint segment length the connection points were fitted to"),
               ("scale", f"={design.scale:.12g}", "mm per unit of the kinematics (informative)")]
-    params += [(name, f"={value:g} mm", text) for name, value, text in PHYSICAL_DEFAULTS]
+    params += [("joint_style", JOINT_STYLES[0],
+                "joint: pin (printed snap pins), M3 or M4 (screw and nut)")]
+    params += [(name, f"={value:g} mm", text)
+               for name, value, text in PHYSICAL_DEFAULTS + BED_DEFAULTS]
     for k, (name, value, text) in enumerate(params):
         r = row + 1 + k
         sheet.set(f"A{r}", name)
@@ -152,8 +175,13 @@ class LinkFeature(FeatureProxy):
 
     def dimensions(self, obj):
         """LinkDimensions from the properties (mm, degrees)."""
-        return LinkDimensions(**{dim: float(getattr(obj, prop).Value)
+        return LinkDimensions(**{dim: getattr(obj, prop) if dim == "joint_style"
+                                 else float(getattr(obj, prop).Value)
                                  for prop, dim in _DIMENSION_OF.items()})
+
+    @staticmethod
+    def build(dim):
+        return link_solid(dim)
 
     def execute(self, obj):
         dim = self.dimensions(obj)
@@ -161,7 +189,7 @@ class LinkFeature(FeatureProxy):
         if key == getattr(self, "_built_key", None) and not obj.Shape.isNull():
             return  # only the placement changed
         try:
-            solid = link_solid(dim)
+            solid = self.build(dim)
         except ValueError as exc:
             raise ValueError(f"{obj.Label}: {exc}") from None
         placement = obj.Placement
@@ -170,14 +198,43 @@ class LinkFeature(FeatureProxy):
         self._built_key = key
 
 
+class ViewProviderPin(IconViewProvider):
+    ICON = "Pin.svg"
+
+
+class PinFeature(LinkFeature):
+    """Proxy of the pin (or screw and nut) of one joint (Part::FeaturePython).  Its
+    dimension properties are those of the link that carries it (LinkIndex, the first link
+    of the joint): the pin is built in that link's frame and moves with it."""
+
+    TYPE = PIN_TYPE
+    VIEW_PROVIDER = ViewProviderPin
+
+    @staticmethod
+    def add_properties(obj):
+        _add_link_properties(obj)
+        if not hasattr(obj, "JointIndex"):
+            obj.addProperty("App::PropertyInteger", "JointIndex", "Pin",
+                            "the joint this pin holds")
+        obj.setEditorMode("JointIndex", 1)
+
+    @staticmethod
+    def build(dim):
+        return pin_solid(dim)
+
+
 def _add_link_properties(obj):
-    for name, type_name, group, tooltip, _ in _LINK_PROPERTIES:
+    for name, type_name, group, tooltip, template in _LINK_PROPERTIES:
         if not hasattr(obj, name):
             obj.addProperty(type_name, name, group, tooltip)
-    extra = (("LinkIndex", "App::PropertyInteger", "Link", "position of the link in the loop"),
+            if template in _PHYSICAL_VALUES:   # migration: a document from before the cell
+                value = _PHYSICAL_VALUES[template]
+                setattr(obj, name, value if isinstance(value, str) else f"{value} mm")
+    extra = (("LinkIndex", "App::PropertyInteger", "Link",
+              "position of the link in the loop (of a pin: the link that carries it)"),
              ("HomeFrame", "App::PropertyPlacement", "Link",
               "the link's DH frame at home (t = infinity) in the base frame"),
-             ("Motion", "App::PropertyLink", "Link", "the driver that places this link"))
+             ("Motion", "App::PropertyLink", "Link", "the driver that places this part"))
     for name, type_name, group, tooltip in extra:
         if not hasattr(obj, name):
             obj.addProperty(type_name, name, group, tooltip)
@@ -206,7 +263,7 @@ class MotionDriver(FeatureProxy):
         m = self.mechanism(obj)
         t = m.t_from_angle(math.radians(float(obj.Angle)))
         poses = m.link_poses(t)
-        for link in self.links(obj):
+        for link in self.links(obj) + self.pins(obj):
             placement = pose_placement(poses[link.LinkIndex], obj.Scale).multiply(link.HomeFrame)
             if not _same_placement(placement, link.Placement):
                 link.Placement = placement
@@ -222,6 +279,11 @@ class MotionDriver(FeatureProxy):
         other way round, so that one recompute first places and then checks them)."""
         return [o for o in (obj.Document.getObject(n) for n in obj.LinkNames) if o is not None]
 
+    @staticmethod
+    def pins(obj):
+        """The pin features in joint order (by name, as the links)."""
+        return [o for o in (obj.Document.getObject(n) for n in obj.PinNames) if o is not None]
+
 
 def _add_motion_properties(obj):
     props = (("Angle", "App::PropertyAngle", "Motion",
@@ -231,12 +293,14 @@ def _add_motion_properties(obj):
              ("Scale", "App::PropertyFloat", "Mechanism", "mm per unit of the kinematics"),
              ("LinkNames", "App::PropertyStringList", "Mechanism",
               "names of the link features, in loop order"),
+             ("PinNames", "App::PropertyStringList", "Mechanism",
+              "names of the pin features, in joint order"),
              ("ToolFrameName", "App::PropertyString", "Mechanism",
               "name of the tool frame marker"))
     for name, type_name, group, tooltip in props:
         if not hasattr(obj, name):
             obj.addProperty(type_name, name, group, tooltip)
-    for name in ("MechanismData", "Scale", "LinkNames", "ToolFrameName"):
+    for name in ("MechanismData", "Scale", "LinkNames", "PinNames", "ToolFrameName"):
         obj.setEditorMode(name, 1)
 
 
@@ -295,6 +359,13 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=41.0, collision
     return motion
 
 
+def _bind_to_sheet(obj, sheet, i, n):
+    """Bind the dimension properties of link i's features (the link, the pin it carries)
+    to the Design cells."""
+    for name, _, _, _, template in _LINK_PROPERTIES:
+        obj.setExpression(name, f"{sheet.Name}.{template.format(i=i, p=(i - 1) % n, n=(i + 1) % n)}")
+
+
 def _build(mechanism, doc, scale, design):
     sheet = _make_design_sheet(doc, design)
     motion = doc.addObject("App::FeaturePython", "Motion")
@@ -323,12 +394,25 @@ def _build(mechanism, doc, scale, design):
         link.Placement = link.HomeFrame
         link.LinkIndex = i
         link.Motion = motion
-        for name, _, _, _, template in _LINK_PROPERTIES:
-            cell = template.format(i=i, p=(i - 1) % N, n=(i + 1) % N)
-            link.setExpression(name, f"{sheet.Name}.{cell}")
+        _bind_to_sheet(link, sheet, i, N)
         assembly.addObject(link)
         links.append(link)
     motion.LinkNames = [link.Name for link in links]
+    pins = []
+    for j in range(N):
+        pin = doc.addObject("Part::FeaturePython", f"Pin{j}")
+        pin.Label = f"Pin{j}"
+        PinFeature(pin)
+        carrier = links[(j - 1) % N]
+        pin.JointIndex = j
+        pin.LinkIndex = carrier.LinkIndex
+        pin.HomeFrame = carrier.HomeFrame
+        pin.Placement = carrier.HomeFrame
+        pin.Motion = motion
+        _bind_to_sheet(pin, sheet, carrier.LinkIndex, N)
+        assembly.addObject(pin)
+        pins.append(pin)
+    motion.PinNames = [pin.Name for pin in pins]
     tool_frame = doc.addObject("Part::Feature", "ToolFrame")
     tool_frame.Label = "ToolFrame"
     tool_frame.Shape = _tool_frame_shape(0.2 * PRINTABLE_SIZE_MM)
@@ -341,13 +425,16 @@ def _build(mechanism, doc, scale, design):
     joint_axes.setExpression("Angle", f"{motion.Name}.Angle")
     for obj in (tool_frame, tool_path, joint_axes):
         assembly.addObject(obj)
-    for obj in [assembly, tool_frame, tool_path, joint_axes] + links:
+    for obj in [assembly, tool_frame, tool_path, joint_axes] + links + pins:
         obj.Visibility = True  # headless documents must show up when opened in the GUI
     if App.GuiUp:
         ViewProviderMotion(motion.ViewObject)
         for k, link in enumerate(links):
             ViewProviderLink(link.ViewObject)
             link.ViewObject.ShapeColor = LINK_COLORS[k % len(LINK_COLORS)]
+        for pin in pins:
+            ViewProviderPin(pin.ViewObject)
+            pin.ViewObject.ShapeColor = PIN_COLOR
         tool_path.ViewObject.LineColor = (0.0, 0.3, 0.9)
         tool_path.ViewObject.LineWidth = 2.0
         tool_frame.ViewObject.LineColor = (0.0, 0.3, 0.9)
@@ -370,3 +457,10 @@ def mechanism_parts(doc, motion=None):
         raise ValueError(f"document {doc.Label!r} has no Rational Linkages mechanism")
     sheets = doc.getObjectsByLabel("Design")
     return motion, MotionDriver.links(motion), sheets[0] if sheets else None
+
+
+def joint_pins(doc, motion=None):
+    """The pin features of the mechanism in a document, in joint order (pin j holds joint
+    j); ValueError if there is no mechanism."""
+    motion, _, _ = mechanism_parts(doc, motion)
+    return MotionDriver.pins(motion)

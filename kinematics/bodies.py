@@ -1,63 +1,112 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Layout of one printed link: where its hubs, pin, bore and arm are (mm), FreeCAD-free.
+"""Layout of the printed parts: links, and the pin (or screw and nut) of every joint (mm).
 
-This is the one description of a link's shape: freecad_rl.link_geometry builds the OCC solid
-from it, and kinematics.clearance builds the capsules (a segment and a radius) that contain
-that solid.
+FreeCAD-free.  This is the one description of the parts' shapes: freecad_rl.link_geometry
+builds the OCC solids from it, and kinematics.clearance builds the capsules (a segment and a
+radius) that contain those solids.
 
 Local frame of link i (its DH frame): origin at the foot of the common normal on joint axis i,
 z along axis i, x along the common normal towards axis i+1.  Axis i+1 then passes through
 (a, 0, 0) with direction u = (0, -sin alpha, cos alpha).
 
-On each joint axis the joint segment runs from the connection point of the first link of
-that joint (link j-1) to that of the second (link j); the two links' hubs share it, stacked
-without overlap and separated by an axial gap at its middle.  The second link carries a pin
-through the first link's bore (radial clearance).  So link i has, at joint i, a solid hub
-with the pin, and at joint i+1 a hub with the bore.  An arm (a rod with rounded ends) joins
-the two connection points, with a sphere (knuckle) at each end.
+A joint j is the joint segment from the connection point of its first link (link j-1) to that
+of its second (link j).  The two links' hubs share it, stacked, with the axial gap between
+them at its middle.  Both hubs are bored through (radial clearance) and each has a pocket at
+its outer end, open to the outside.  A separate part holds them together:
+
+* joint_style "pin" (the default, printed): a pin pushed in from the second link's end.  Its
+  head sits in that hub's pocket, its split tip goes through both bores and its snap lip
+  springs out into the first link's pocket.
+* joint_style "M3" / "M4": a socket head cap screw (ISO 4762) in a clearance hole (ISO 273,
+  medium) with its head in a counterbore of the second link and a hexagon nut (ISO 4032) in
+  a hexagonal trap of the first link.  The trap stops the nut turning, so the screw and
+  nut move with the first link.
+
+Head and tip (or nut) are flush with the hubs' end faces; between them and the pocket floors
+is half the axial gap of play, so every part of a joint can slide along the axis by at most
+the axial gap: the joint holds.
+
+So link i has, at joint i, the hub with the head pocket, and at joint i+1 the hub with the
+tip (or nut) pocket; it carries the pin of joint i+1 (the part moves with the link).  An arm
+(a rod with rounded ends) joins the two hubs, with a sphere (knuckle) at each end, on the
+joint axis a knuckle radius under the pocket floor (or halfway along a short hub).  The
+pockets continue outward as channels along the axis as far as the link reaches, cutting
+through whatever of the arm is in the way, so that every pin goes in straight.
 
 Positions along the axes (signed, mm): on axis i, link i's connection point is at z = cp0,
 link i-1's at z = cp1_prev - d (d = d_i); on axis i+1, measured from (a, 0, 0), link i's is at
 w = cp1 and link i+1's at w = d_next + cp0_next.
 """
 
+import bisect
 import math
 
 import numpy as np
 
-__all__ = ["LinkDimensions", "PhysicalParameters", "PHYSICAL_DEFAULTS", "LinkLayout",
-           "check_dimensions", "link_dimensions", "MIN_WALL", "KNUCKLE_FACTOR", "BORE_OVERRUN",
-           "MIN_HUB_LENGTH"]
+__all__ = ["LinkDimensions", "PhysicalParameters", "PHYSICAL_DEFAULTS", "JOINT_STYLES",
+           "SCREWS", "SCREW_LENGTHS", "LinkLayout", "PinLayout", "check_dimensions",
+           "link_dimensions", "screw_length", "MIN_WALL", "KNUCKLE_FACTOR", "BORE_OVERRUN",
+           "MIN_BORE_LENGTH"]
 
-#: Thinnest wall (mm) left between a bore and the outside of its hub.
+#: Thinnest wall (mm) left between a bore or pocket and the outside of its hub.
 MIN_WALL = 0.8
 #: Radius of the spheres at the arm's ends, relative to the arm radius.
 KNUCKLE_FACTOR = 1.15
-#: How far (mm) the bore runs past both end faces of its hub, so that it cuts cleanly.
+#: How far (mm) a bore runs past the faces it cuts through, so that it cuts cleanly.
 BORE_OVERRUN = 0.5
-#: Shortest hub (mm): a joint segment must hold two of them and the axial gap.
-MIN_HUB_LENGTH = 0.5
+#: Shortest length (mm) of bore left under a pocket.
+MIN_BORE_LENGTH = 1.0
+#: The snap tip of a pin (mm): the lip's cylindrical part, the whole tip (lip and lead-in
+#: cone), how much thinner than the pin the cone ends, the slot's width over twice the lip
+#: and the slot's length beyond the tip.
+SNAP_LIP_LENGTH = 0.8
+SNAP_TIP_LENGTH = 2.4
+SNAP_LEAD_IN = 0.4
+SNAP_SLOT_EXTRA = 0.4
+SNAP_SLOT_LENGTH = 8.0
 
-#: Physical link parameters (mm) and their meaning, in the order of the Design sheet.
+#: Joint styles: a printed pin, or a metric screw and nut.
+JOINT_STYLES = ("pin", "M3", "M4")
+
+#: ISO dimensions (mm) of the screw joints: thread, clearance hole (ISO 273, medium series),
+#: socket head cap screw head (ISO 4762: diameter dk, height k), counterbore for that head
+#: (DIN 974-1), hexagon nut (ISO 4032: width across flats s, height m).
+SCREWS = {
+    "M3": {"thread": 3.0, "hole": 3.4, "head_diameter": 5.5, "head_height": 3.0,
+           "counterbore": 6.5, "nut_width": 5.5, "nut_height": 2.4},
+    "M4": {"thread": 4.0, "hole": 4.5, "head_diameter": 7.0, "head_height": 4.0,
+           "counterbore": 8.0, "nut_width": 7.0, "nut_height": 3.2},
+}
+#: Nominal lengths (mm) of socket head cap screws (ISO 4762 / DIN 912 series).
+SCREW_LENGTHS = (6, 8, 10, 12, 16, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 75, 80, 90,
+                 100, 110, 120)
+
+#: Physical link parameters (mm) and their meaning, in the order of the Design sheet
+#: (joint_style, a text cell, comes first: see JOINT_STYLES).  Fits are what FDM printers
+#: need: 0.3 mm radial clearance, 0.4 mm axial play.
 PHYSICAL_DEFAULTS = (
     ("hub_radius", 8.0, "outer radius of the joint hubs"),
-    ("pin_radius", 3.0, "radius of the joint pins"),
-    ("clearance", 0.25, "radial clearance between pin and bore"),
-    ("axial_gap", 0.5, "axial gap between the two hubs of a joint"),
+    ("pin_radius", 3.0, "radius of the printed pins (joint_style pin)"),
+    ("clearance", 0.3, "radial clearance of pins, heads and nuts in their holes"),
+    ("axial_gap", 0.4, "axial play between the two hubs of a joint"),
     ("arm_radius", 4.0, "radius of the arm between the hubs"),
+    ("pin_head_radius", 5.0, "radius of a printed pin's head"),
+    ("pin_head_height", 2.0, "height of a printed pin's head"),
+    ("snap_lip", 0.6, "how far the snap lip of a pin's split tip stands out over the pin"),
 )
 
 
 class PhysicalParameters:
-    """The physical cells shared by every link (mm): hub_radius, pin_radius, clearance,
-    axial_gap, arm_radius; defaults from PHYSICAL_DEFAULTS."""
+    """The physical cells shared by every link: joint_style (JOINT_STYLES) and the mm values
+    of PHYSICAL_DEFAULTS (their defaults unless given)."""
 
-    FIELDS = tuple(name for name, _, _ in PHYSICAL_DEFAULTS)
+    FIELDS = ("joint_style",) + tuple(name for name, _, _ in PHYSICAL_DEFAULTS)
 
     def __init__(self, **values):
         unknown = sorted(set(values) - set(self.FIELDS))
         if unknown:
             raise ValueError(f"unknown physical parameters: {', '.join(unknown)}")
+        self.joint_style = str(values.get("joint_style", JOINT_STYLES[0]))
         for name, default, _ in PHYSICAL_DEFAULTS:
             setattr(self, name, float(values.get(name, default)))
 
@@ -66,17 +115,18 @@ class PhysicalParameters:
 
 
 class LinkDimensions:
-    """Plain container of the numbers a link solid is built from (mm, degrees)."""
+    """Plain container of the numbers a link solid (and the pin it carries) is built from
+    (mm, degrees; joint_style a string)."""
 
     FIELDS = ("a", "alpha", "d", "cp0", "cp1", "cp1_prev", "d_next", "cp0_next",
-              "hub_radius", "pin_radius", "clearance", "axial_gap", "arm_radius")
+              "joint_style") + PhysicalParameters.FIELDS[1:]
 
     def __init__(self, **values):
         missing = [f for f in self.FIELDS if f not in values]
         if missing:
             raise ValueError(f"missing link dimensions: {', '.join(missing)}")
         for f in self.FIELDS:
-            setattr(self, f, float(values[f]))
+            setattr(self, f, str(values[f]) if f == "joint_style" else float(values[f]))
 
     def key(self):
         """The dimensions as a tuple (equal tuples give equal solids)."""
@@ -99,77 +149,268 @@ def link_dimensions(dh, connection_points, physical):
     return out
 
 
+def screw_length(needed):
+    """Shortest standard screw length (SCREW_LENGTHS, mm) of at least `needed` mm;
+    ValueError when none is long enough."""
+    k = bisect.bisect_left(SCREW_LENGTHS, needed - 1e-9)
+    if k == len(SCREW_LENGTHS):
+        raise ValueError(f"no standard screw is {needed:.1f} mm long (longest "
+                         f"{SCREW_LENGTHS[-1]} mm): shorten the joint segments")
+    return float(SCREW_LENGTHS[k])
+
+
+class _Hardware:
+    """Sizes (mm) of the part that holds a joint, from the style and the physical cells."""
+
+    def __init__(self, dim):
+        c = dim.clearance
+        if dim.joint_style == "pin":
+            self.shaft_radius = dim.pin_radius
+            self.bore_radius = dim.pin_radius + c
+            self.head_radius = dim.pin_head_radius
+            self.head_height = dim.pin_head_height
+            self.head_pocket = ("round", dim.pin_head_radius + c)
+            self.catch_radius = dim.pin_radius + dim.snap_lip   # the snap lip
+            self.catch_height = SNAP_TIP_LENGTH
+            self.catch_pocket = ("round", self.catch_radius + c)
+        else:
+            iso = SCREWS[dim.joint_style]
+            self.shaft_radius = iso["thread"] / 2
+            self.bore_radius = iso["hole"] / 2
+            self.head_radius = iso["head_diameter"] / 2
+            self.head_height = iso["head_height"]
+            self.head_pocket = ("round", iso["counterbore"] / 2)
+            across_flats = iso["nut_width"]
+            self.catch_radius = across_flats / math.sqrt(3)     # the nut's corners
+            self.catch_height = iso["nut_height"]
+            self.catch_pocket = ("hex", across_flats + 2 * c)
+
+    @staticmethod
+    def pocket_radius(pocket):
+        """Radius (mm) of the circle round a pocket."""
+        kind, size = pocket
+        return size if kind == "round" else size / math.sqrt(3)
+
+
 def check_dimensions(dim):
-    """Raise ValueError naming the first dimension that cannot give a valid printable solid."""
+    """Raise ValueError naming the first dimension that cannot give valid printable parts."""
     for f in LinkDimensions.FIELDS:
-        if not math.isfinite(getattr(dim, f)):
+        if f != "joint_style" and not math.isfinite(getattr(dim, f)):
             raise ValueError(f"{f} is not a finite number")
+    if dim.joint_style not in JOINT_STYLES:
+        raise ValueError(f"joint_style must be one of {', '.join(JOINT_STYLES)} (got "
+                         f"{dim.joint_style!r})")
     if dim.a < 0:
         raise ValueError(f"a must not be negative (got {dim.a:g} mm)")
-    if dim.pin_radius <= 0:
-        raise ValueError(f"pin_radius must be positive (got {dim.pin_radius:g} mm)")
+    for name in ("pin_radius", "arm_radius", "pin_head_height", "snap_lip"):
+        if getattr(dim, name) <= 0:
+            raise ValueError(f"{name} must be positive (got {getattr(dim, name):g} mm)")
     if dim.clearance <= 0:
         raise ValueError(f"clearance must be positive: the pin turns in its bore (got "
                          f"{dim.clearance:g} mm)")
     if dim.axial_gap <= 0:
         raise ValueError(f"axial_gap must be positive: the hubs of a joint turn against each "
                          f"other (got {dim.axial_gap:g} mm)")
-    if dim.arm_radius <= 0:
-        raise ValueError(f"arm_radius must be positive (got {dim.arm_radius:g} mm)")
-    if dim.hub_radius < dim.pin_radius + dim.clearance + MIN_WALL:
-        raise ValueError(f"hub_radius ({dim.hub_radius:g} mm) must exceed pin_radius + "
-                         f"clearance + {MIN_WALL:g} mm wall "
-                         f"({dim.pin_radius + dim.clearance + MIN_WALL:g} mm)")
+    hw = _Hardware(dim)
+    if dim.joint_style == "pin":
+        if dim.snap_lip <= dim.clearance:
+            raise ValueError(f"snap_lip ({dim.snap_lip:g} mm) must exceed the clearance "
+                             f"({dim.clearance:g} mm), or the lip cannot catch")
+        if dim.pin_head_radius <= hw.bore_radius + 0.5:
+            raise ValueError(f"pin_head_radius ({dim.pin_head_radius:g} mm) must exceed "
+                             f"pin_radius + clearance + 0.5 mm ({hw.bore_radius + 0.5:g} mm)")
+    widest = max(hw.pocket_radius(hw.head_pocket), hw.pocket_radius(hw.catch_pocket))
+    if dim.hub_radius < widest + MIN_WALL:
+        raise ValueError(f"hub_radius ({dim.hub_radius:g} mm) must exceed the widest pocket "
+                         f"+ {MIN_WALL:g} mm wall ({widest + MIN_WALL:g} mm)")
+    deepest = max(hw.head_height, hw.catch_height) + dim.axial_gap / 2
     for name, first, second in (("joint i", dim.cp1_prev - dim.d, dim.cp0),
                                 ("joint i+1", dim.cp1, dim.d_next + dim.cp0_next)):
-        length = abs(second - first)
-        if length <= dim.axial_gap + 2 * MIN_HUB_LENGTH:
-            raise ValueError(f"the joint segment of {name} ({length:g} mm) is too short for "
-                             f"two hubs and the axial gap ({dim.axial_gap:g} mm)")
+        hub = (abs(second - first) - dim.axial_gap) / 2
+        if hub < deepest + MIN_BORE_LENGTH:
+            raise ValueError(f"the joint segment of {name} ({abs(second - first):g} mm) is "
+                             f"too short: each hub needs {deepest + MIN_BORE_LENGTH:g} mm "
+                             f"for its pocket and bore, plus the axial gap")
+        if dim.joint_style != "pin":
+            screw_length(abs(second - first) - hw.head_height)
+
+
+class _JointStack:
+    """Positions (signed, along one joint axis, mm) of the parts of a joint whose first link
+    ends at `first` and second at `second` (see module docstring)."""
+
+    def __init__(self, first, second, dim, hw):
+        toward = 1.0 if second > first else -1.0       # from the first link to the second
+        middle = (first + second) / 2
+        play = dim.axial_gap / 2
+        self.toward = toward
+        self.hub_first = (first, middle - toward * play)
+        self.hub_second = (second, middle + toward * play)
+        self.head = (second, second - toward * hw.head_height)           # outer, inner face
+        self.catch = (first, first + toward * hw.catch_height)          # outer, inner face
+        self.head_floor = second - toward * (hw.head_height + play)
+        self.catch_floor = first + toward * (hw.catch_height + play)
+        self.hub_length = abs(middle - first) - play
+        if dim.joint_style == "pin":
+            self.tail = first
+        else:
+            length = screw_length(abs(second - first) - hw.head_height)
+            self.tail = self.head[1] - toward * length
 
 
 class LinkLayout:
     """Where the parts of one link are, in its local frame (mm; see module docstring).
 
-    Each of hub_own, pin, hub_next, bore, arm is (start, end, radius) with start and end
-    3-vectors (numpy): cylinders on those segments.  knuckles: the two sphere centres (the
-    ends of the arm) and knuckle_radius their radius.  The solid is
-    (hub_own + pin + hub_next + arm + knuckles) - bore.
+    hub_own (joint i) and hub_next (joint i+1) are (outer end, inner end, radius) with the
+    ends 3-vectors (numpy): cylinders on those segments; bores (start, end, radius) the holes
+    through them; pockets (floor, outer, kind, size) the pockets at their outer ends, from the
+    floor out past the end face, kind "round" (size its radius) or "hex" (size across flats,
+    a corner towards the x axis of the pocket's frame, see `pocket_frame`).  knuckles: the two
+    sphere centres (the ends of the arm, on the joint axes inside the hubs), knuckle_radius
+    their radius; arm (start, end, radius).  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets.
+    pin: the PinLayout of joint i+1, which this link carries.
     """
 
     def __init__(self, dim):
         check_dimensions(dim)
-        z = np.array([0.0, 0.0, 1.0])
+        hw = _Hardware(dim)
         rad = math.radians(dim.alpha)
+        z = np.array([0.0, 0.0, 1.0])
         u = np.array([0.0, -math.sin(rad), math.cos(rad)])
         foot = np.array([dim.a, 0.0, 0.0])
-        half_gap = dim.axial_gap / 2
-        # joint i: this link is the second one; solid hub from its connection point to the
-        # middle, then the pin across the gap and through the first link's hub.
-        z_own, z_other = dim.cp0, dim.cp1_prev - dim.d
-        toward = 1.0 if z_other > z_own else -1.0
-        z_hub_end = (z_own + z_other) / 2 - toward * half_gap
-        self.hub_own = (z * z_own, z * z_hub_end, dim.hub_radius)
-        self.pin = (z * z_hub_end, z * z_other, dim.pin_radius)
-        # joint i+1: this link is the first one; hub from its connection point to the middle,
-        # bored for the next link's pin.
-        w_own, w_other = dim.cp1, dim.d_next + dim.cp0_next
-        toward_next = 1.0 if w_other > w_own else -1.0
-        w_hub_end = (w_own + w_other) / 2 - toward_next * half_gap
-        self.hub_next = (foot + u * w_own, foot + u * w_hub_end, dim.hub_radius)
-        self.bore = (foot + u * (w_own - toward_next * BORE_OVERRUN),
-                     foot + u * (w_hub_end + toward_next * BORE_OVERRUN),
-                     dim.pin_radius + dim.clearance)
         self.knuckle_radius = KNUCKLE_FACTOR * dim.arm_radius
-        self.knuckles = (z * z_own, foot + u * w_own)
+        own = _JointStack(dim.cp1_prev - dim.d, dim.cp0, dim, hw)       # this link second
+        nxt = _JointStack(dim.cp1, dim.d_next + dim.cp0_next, dim, hw)  # this link first
+
+        def on_own(s):
+            return z * s
+
+        def on_next(w):
+            return foot + u * w
+
+        self.hub_own = (on_own(own.hub_second[0]), on_own(own.hub_second[1]), dim.hub_radius)
+        self.hub_next = (on_next(nxt.hub_first[0]), on_next(nxt.hub_first[1]),
+                         dim.hub_radius)
+        # outward from the hub of the second link is +toward, from that of the first -toward
+        self.bores = [
+            (on_own(own.hub_second[0] + own.toward * BORE_OVERRUN),
+             on_own(own.hub_second[1] - own.toward * BORE_OVERRUN), hw.bore_radius),
+            (on_next(nxt.hub_first[0] - nxt.toward * BORE_OVERRUN),
+             on_next(nxt.hub_first[1] + nxt.toward * BORE_OVERRUN), hw.bore_radius)]
+        # the arm's ends: on the axes, sunk into the hubs as far as the arm needs to stay
+        # joined to its hub round the pocket's channel
+        ends = (on_own(dim.cp0), on_next(dim.cp1))
+        depth_own = _knuckle_depth(ends[1] - ends[0], z * own.toward,
+                                   _Hardware.pocket_radius(hw.head_pocket), dim.arm_radius)
+        depth_next = _knuckle_depth(ends[0] - ends[1], -u * nxt.toward,
+                                    _Hardware.pocket_radius(hw.catch_pocket), dim.arm_radius)
+        self.knuckles = (on_own(dim.cp0 - own.toward * min(depth_own, own.hub_length / 2)),
+                         on_next(dim.cp1 + nxt.toward * min(depth_next, nxt.hub_length / 2)))
         self.arm = (self.knuckles[0], self.knuckles[1], dim.arm_radius)
+        # the pockets open into channels along the axis, out as far as this link reaches,
+        # so the pin goes in straight (and the tail of a screw has room)
+        tail_out = max(0.0, -nxt.toward * (nxt.tail - nxt.hub_first[0]))
+        out_own, out_next = z * own.toward, -u * nxt.toward
+        reach_own = max(0.0, float((self.knuckles[1] - self.knuckles[0]) @ out_own))
+        reach_next = max(0.0, float((self.knuckles[0] - self.knuckles[1]) @ out_next))
+        margin = self.knuckle_radius + BORE_OVERRUN
+        self.pockets = [
+            (on_own(own.head_floor),
+             on_own(own.hub_second[0] + own.toward * (reach_own + margin))) + hw.head_pocket,
+            (on_next(nxt.catch_floor),
+             on_next(nxt.hub_first[0] - nxt.toward * (max(reach_next, tail_out) + margin)))
+            + hw.catch_pocket]
+        self.pin = PinLayout(dim.joint_style, hw, nxt, on_next)
 
     def capsules(self):
-        """Capsules that contain the solid: name -> (start, end, radius).
+        """Capsules that contain the solids: name -> (start, end, radius).
 
         A capsule (the points within `radius` of its segment) contains the cylinder of the
         same segment and radius; the arm's capsule has the knuckle radius, so it contains the
-        arm cylinder and both knuckle spheres.  The bore only removes material.
+        arm cylinder and both knuckle spheres.  Bores and pockets only remove material.
+        "pin" is the pin (or screw and nut) this link carries: a part of its own.
         """
-        return {"hub_own": self.hub_own, "pin": self.pin, "hub_next": self.hub_next,
-                "arm": (self.arm[0], self.arm[1], self.knuckle_radius)}
+        return {"hub_own": self.hub_own, "hub_next": self.hub_next,
+                "arm": (self.arm[0], self.arm[1], self.knuckle_radius),
+                "pin": self.pin.capsule()}
+
+
+def _knuckle_depth(arm, outward, channel_radius, arm_radius):
+    """How deep (mm) under its hub's end face an arm must start so that, beside the channel
+    of `channel_radius` round the axis, a strip of it MIN_BORE_LENGTH wide still lies inside
+    the hub: arm the vector along the arm, outward the unit vector out of the end face.
+    The arm's deepest surface line at distance r from the axis is c (r - w c) / s - w s
+    above its start (c, s the cosine and sine of the arm's angle to `outward`, w the arm
+    radius); it must be MIN_BORE_LENGTH under the face at r = channel_radius + that strip."""
+    length = float(np.linalg.norm(arm))
+    if length < 1e-12:
+        return 0.0
+    c = float(arm @ outward) / length
+    sin = math.sqrt(max(0.0, 1.0 - c * c))
+    if c <= 0.0:
+        return 0.0          # the arm leaves sideways or inward: its lower half is in the hub
+    w = arm_radius
+    r = channel_radius + MIN_BORE_LENGTH
+    if sin < 1e-9:
+        return math.inf     # straight out along the axis: as deep as the hub allows
+    return max(0.0, MIN_BORE_LENGTH + c * (r - w * c) / sin - w * sin)
+
+
+def pocket_frame(floor, outer):
+    """Unit vectors (axis, x, y) of a pocket or nut from `floor` to `outer`: x is the
+    direction across the axis that hexagons put a corner on (the same for the nut and its
+    trap)."""
+    axis = np.asarray(outer, dtype=float) - np.asarray(floor, dtype=float)
+    axis /= np.linalg.norm(axis)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = helper - axis * float(helper @ axis)
+    x /= np.linalg.norm(x)
+    return axis, x, np.cross(axis, x)
+
+
+class PinLayout:
+    """The part that holds one joint, in the frame of the link that carries it (mm).
+
+    style "pin": head (outer face, inner face, radius), shaft (start, end, radius) from the
+    head to the lip, lip (start, end, radius) the snap lip's cylinder, lead_in (start, end,
+    start radius, end radius) the cone to the tip, slot (inner end, tip, width): the slot that
+    splits the tip, across the pocket frame's x.  The solid is head + shaft + lip + lead_in
+    - slot.  Screw styles ("M3", "M4"): head, shaft (the screw, to its tail), nut (outer
+    face, inner face, width across flats; corner on the pocket frame's x), length (the
+    screw's nominal length, mm).
+    """
+
+    def __init__(self, style, hw, stack, on_axis):
+        self.style = style
+        toward = stack.toward
+        head_out, head_in = stack.head
+        catch_out, catch_in = stack.catch
+        self.head = (on_axis(head_out), on_axis(head_in), hw.head_radius)
+        self.radius = max(hw.head_radius, hw.catch_radius, hw.shaft_radius)
+        if style == "pin":
+            self.shaft = (on_axis(head_in), on_axis(catch_in), hw.shaft_radius)
+            lip_end = catch_in - toward * SNAP_LIP_LENGTH
+            self.lip = (on_axis(catch_in), on_axis(lip_end), hw.catch_radius)
+            self.lead_in = (on_axis(lip_end), on_axis(catch_out), hw.catch_radius,
+                            hw.shaft_radius - SNAP_LEAD_IN)
+            slot_length = min(SNAP_SLOT_LENGTH + hw.catch_height,
+                              abs(head_in - catch_out) / 2)
+            self.slot = (on_axis(catch_out + toward * slot_length),
+                         on_axis(catch_out - toward * BORE_OVERRUN),
+                         2 * (hw.catch_radius - hw.shaft_radius) + SNAP_SLOT_EXTRA)
+            self.tip = on_axis(catch_out)
+        else:
+            self.shaft = (on_axis(head_in), on_axis(stack.tail), hw.shaft_radius)
+            self.nut = (on_axis(catch_out), on_axis(catch_in),
+                        SCREWS[style]["nut_width"])
+            self.length = abs(stack.tail - head_in)
+            self.tip = on_axis(stack.tail)
+
+    def capsule(self):
+        """(start, end, radius) of a capsule that contains the part."""
+        return (self.head[0], self.tip, self.radius)
+
+    def axis(self):
+        """(point, unit direction) of the joint axis, from the head to the tip."""
+        direction = self.tip - self.head[0]
+        return self.head[0], direction / np.linalg.norm(direction)

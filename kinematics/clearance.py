@@ -2,8 +2,8 @@
 """Certified clearance of the printed bodies over the full cycle of the driving joint.
 
 Each printed part is described by capsules (a segment and a radius) that contain its solid
-(kinematics.bodies.LinkLayout.capsules: hubs, pin, arm with its knuckles).  For two capsules
-A and B on different links the clearance is
+(kinematics.bodies.LinkLayout.capsules: hubs, arm with its knuckles, and the pin of a joint).
+For two capsules A and B on different links the clearance is
 
     c(theta) = dist(segment A(theta), segment B(theta)) - r_A - r_B     (mm)
 
@@ -33,9 +33,11 @@ estimate: c(theta) >= lower_bound for every theta, and the interference interval
 may be < margin) contain every angle where c < margin.
 
 Pairs of capsules that meet at a shared joint by design -- the two stacked hubs, the pin in
-its bore, the pin's end inside the other link's bored knuckle -- are not checked here: the
-design keeps them apart by its radial clearance and axial gap (bodies.check_dimensions
-requires both positive).
+the second link's bore, its head in the pocket cut through that link's knuckle -- are not
+checked here: the design keeps them apart by its radial clearance and axial play
+(bodies.check_dimensions requires both positive).  The pin (or screw) of joint j is a part
+of its own, carried by link j-1 (it turns with that link); it is checked against every
+other part.
 """
 
 import math
@@ -100,23 +102,27 @@ def link_home_frames(mechanism, scale):
     return origins * scale, np.stack([xs, ys, zs], axis=-1)
 
 
-#: Capsule pairs of the two links at joint j that meet by design: (capsule of link j, the
-#: second link of the joint; capsule of link j-1, the first).
-_JOINT_CONTACTS = (("hub_own", "hub_next"), ("pin", "hub_next"), ("pin", "arm"))
+#: Capsule pairs at joint j that meet by design: (capsule of link j, the second link of the
+#: joint; capsule carried by link j-1, the first link, which also carries joint j's pin).
+_JOINT_CONTACTS = (("hub_own", "hub_next"), ("hub_own", "pin"), ("arm", "pin"))
 
 
-def body_model(mechanism, scale, dimensions, labels=None, split_arms=True):
-    """CapsuleModel of the printed links: dimensions a list of N bodies.LinkDimensions (mm,
-    the cells the link solids are built from), scale in mm per unit of the kinematics.
-    labels: part names (default Link0..Link{N-1}).  split_arms=False keeps each arm one
-    capsule (the same set of points; fewer pairs, looser speed bounds)."""
+def body_model(mechanism, scale, dimensions, labels=None, split_arms=True, pin_labels=None):
+    """CapsuleModel of the printed parts, links and pins: dimensions a list of N
+    bodies.LinkDimensions (mm, the cells the solids are built from), scale in mm per unit
+    of the kinematics.  labels: link names (default Link0..Link{N-1}); pin_labels: the
+    names of the joints' pins (default Pin0..Pin{N-1}, pin j carried by link j-1).
+    split_arms=False keeps each arm one capsule (the same set of points; fewer pairs,
+    looser speed bounds)."""
     N = mechanism.num_joints
     if len(dimensions) != N:
         raise ValueError(f"need the dimensions of {N} links, got {len(dimensions)}")
     labels = labels or [f"Link{i}" for i in range(N)]
+    pin_labels = pin_labels or [f"Pin{j}" for j in range(N)]
     link, start, end, radius, names = placed_capsules(
         link_home_frames(mechanism, scale), [LinkLayout(d) for d in dimensions], split_arms)
-    names = [(labels[i], name) for i, name in zip(link, names)]
+    names = [(pin_labels[(i + 1) % N] if name == "pin" else labels[i], name)
+             for i, name in zip(link, names)]
     index = {}
     for k, (lk, nm) in enumerate(zip(link, names)):
         index.setdefault((lk, nm[1]), []).append(k)
