@@ -8,9 +8,13 @@ the Python console use (freecadcmd works too).
 from .line_model import make_line_model, mechanism_of
 from .files import load_mechanism_file, open_mechanism_file, save_mechanism_file
 from .mechanism_document import make_mechanism, mechanism_parts, printable_scale
-from .export import export_design_csv, export_step, export_stl
-from .clearance_doc import clearance_report, make_collision_free, printed_parts, solid_sweep
-from .workflow import (collision_report, export_mechanism, make_mechanism_from_polynomials,
+from .export import (export_design_csv, export_mechanism, export_parts_list, export_plates,
+                     export_step, export_stl)
+from .clearance_doc import (clearance_report, make_collision_free, physical_parts,
+                            printed_parts, solid_sweep)
+from .mechanism_document import joint_pins
+from .printing import prepare_print
+from .workflow import (collision_report, make_mechanism_from_polynomials,
                        make_mechanism_from_poses, physical_mechanism, poses_from_placements,
                        set_angle, set_connection_point_mm, store_physical_model)
 
@@ -20,4 +24,6 @@ __all__ = ["make_mechanism", "make_line_model", "mechanism_of", "mechanism_parts
            "make_mechanism_from_polynomials", "make_mechanism_from_poses",
            "poses_from_placements", "physical_mechanism", "set_connection_point_mm",
            "store_physical_model", "collision_report", "set_angle", "export_mechanism",
-           "clearance_report", "make_collision_free", "printed_parts", "solid_sweep"]
+           "clearance_report", "make_collision_free", "printed_parts", "physical_parts",
+           "solid_sweep", "joint_pins", "prepare_print", "export_plates",
+           "export_parts_list"]

@@ -15,22 +15,31 @@ import numpy as np
 import FreeCAD as App
 
 from kinematics import RationalMechanism
-from kinematics.bodies import PHYSICAL_DEFAULTS, PhysicalParameters
+from kinematics.bodies import JOINT_STYLES, PHYSICAL_DEFAULTS, PhysicalParameters
 from kinematics.clearance import body_model, clearance
 from kinematics.collision_free import collision_free_design
 
-from .mechanism_document import mechanism_parts
+from .mechanism_document import joint_pins, mechanism_parts
 from .workflow import _quantity, connection_points_mm, transaction
 
-__all__ = ["printed_parts", "clearance_report", "make_collision_free", "document_mechanism",
+__all__ = ["printed_parts", "physical_parts", "clearance_report", "make_collision_free", "document_mechanism",
            "sheet_physical_parameters", "solid_sweep"]
 
 
 def printed_parts(doc):
-    """Every object of the document's mechanism that is printed: the links, in loop order
-    (joints are part of the links: each link carries the pin of one of its joints)."""
+    """Every object of the document's mechanism that is printed: the links in loop order,
+    then the pins in joint order (none when the joints are screws: those are bought)."""
     _, links, _ = mechanism_parts(doc)
-    return list(links)
+    return list(links) + [pin for pin in joint_pins(doc) if pin.JointStyle == "pin"]
+
+
+def physical_parts(doc):
+    """(part, joints) of every solid part of the mechanism: the links (link i at joints i
+    and i+1), then the pins, screws included (pin j at joint j)."""
+    _, links, _ = mechanism_parts(doc)
+    n = len(links)
+    return ([(link, {link.LinkIndex, (link.LinkIndex + 1) % n}) for link in links]
+            + [(pin, {pin.JointIndex}) for pin in joint_pins(doc)])
 
 
 def document_mechanism(doc, motion=None):
@@ -57,14 +66,21 @@ def clearance_report(doc, margin=1.0):
     motion, links, _ = mechanism_parts(doc)
     doc.recompute()
     mechanism, scale = document_mechanism(doc, motion)
+    pins = {pin.JointIndex: pin.Label for pin in joint_pins(doc, motion)}
     model = body_model(mechanism, scale, _link_dimensions(links),
-                       labels=[link.Label for link in links])
+                       labels=[link.Label for link in links],
+                       pin_labels=[pins.get(j, f"Pin{j}") for j in range(len(links))])
     return clearance(mechanism, scale, model, margin=float(margin))
 
 
 def sheet_physical_parameters(sheet):
-    """PhysicalParameters from the Design sheet's cells (mm)."""
-    return PhysicalParameters(**{name: _quantity(sheet.get(name), name)
+    """PhysicalParameters from the Design sheet's cells (mm; joint_style text)."""
+    style = str(sheet.get("joint_style")).strip()
+    if style not in JOINT_STYLES:
+        raise ValueError(f"joint_style must be one of {', '.join(JOINT_STYLES)} (got "
+                         f"{style!r})")
+    return PhysicalParameters(joint_style=style,
+                              **{name: _quantity(sheet.get(name), name)
                                  for name, _, _ in PHYSICAL_DEFAULTS})
 
 
@@ -108,10 +124,12 @@ class SolidSweep:
 def solid_sweep(doc, step=2.0, near=5.0, extra_angles=()):
     """Check the printed parts' OCC solids at every `step` degrees of the driving joint and
     at extra_angles (a sampled cross-check of clearance_report, which is certified): common
-    volume of every pair, distToShape of the pairs that share no joint.  Pairs whose
-    bounding boxes stay `near` mm apart are skipped (they neither overlap nor come closer).
-    The assembly is put back where it was.  Returns a SolidSweep."""
-    motion, parts, _ = mechanism_parts(doc)
+    volume of every pair of solid parts (links and pins), distToShape of the pairs that share
+    no joint.  Pairs whose bounding boxes stay `near` mm apart are skipped (they neither
+    overlap nor come closer).  The assembly is put back where it was.  Returns a
+    SolidSweep."""
+    motion, _, _ = mechanism_parts(doc)
+    parts, joints = zip(*physical_parts(doc))
     if not (isinstance(step, (int, float)) and math.isfinite(step) and 0 < step <= 360):
         raise ValueError(f"step must be between 0 and 360 degrees, got {step!r}")
     start_angle = float(motion.Angle)
@@ -132,7 +150,7 @@ def solid_sweep(doc, step=2.0, near=5.0, extra_angles=()):
                 volume = shapes[i].common(shapes[j]).Volume
                 if volume > result.overlap:
                     result.overlap, result.overlap_angle = volume, angle
-                if (j - i) % n not in (1, n - 1):
+                if not joints[i] & joints[j]:
                     gap = shapes[i].distToShape(shapes[j])[0]
                     if gap < result.gap:
                         result.gap, result.gap_angle = gap, angle

@@ -13,7 +13,7 @@ import os
 import FreeCAD as App
 import FreeCADGui as Gui
 
-from . import resources, task_panels, workflow
+from . import export, resources, task_panels, workflow
 from .files import open_mechanism_file, save_mechanism_file
 
 MECHANISM_FILTER = "Mechanism files (*.json);;All files (*)"
@@ -186,7 +186,7 @@ class ExportCommand:
             return None
         QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
         try:
-            paths = workflow.export_mechanism(doc, folder)
+            paths = export.export_mechanism(doc, folder).paths
         except Exception as exc:  # noqa: BLE001
             QtGui.QApplication.restoreOverrideCursor()
             _show_error(self.NAME, task_panels.error_text(exc))

@@ -1,102 +1,247 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Print-ready export: one STL and one STEP per link, and the design table as CSV.
-
-Each link is written in its print orientation: in its own DH frame (joint axis i vertical),
-lifted so that it stands on z = 0.  Meshes are checked to be closed and manifold.
-"""
+"""Print-ready export: one STL and one STEP per printed part (links and pins) in its print
+orientation (freecad_rl.printing: on z = 0, on a flat base, fitted to the bed), the plates
+(all parts laid out on the bed, one 3MF or STL per plate), the parts list, and the design
+table as CSV.  Meshes are checked to be closed and manifold; every file is written
+atomically (kinematics.atomic_file)."""
 
 import csv
 import os
 
 import FreeCAD as App
-
+import Mesh
 import MeshPart
 
-from .mechanism_document import mechanism_parts
+from kinematics.atomic_file import write_atomically
+from kinematics.bodies import PHYSICAL_DEFAULTS
 
-__all__ = ["export_stl", "export_step", "export_design_csv", "print_shape",
-           "STL_LINEAR_DEFLECTION"]
+from .mechanism_document import BED_DEFAULTS, mechanism_parts
+from .printing import prepare_print
+
+__all__ = ["export_mechanism", "MechanismExport", "export_stl", "export_step",
+           "export_plates", "export_parts_list", "export_design_csv", "STL_LINEAR_DEFLECTION", "PLATE_FORMATS"]
 
 #: Largest distance (mm) of the STL triangles from the exact surface.
 STL_LINEAR_DEFLECTION = 0.02
 STL_ANGULAR_DEFLECTION = 0.2  # radians
-
-
-def print_shape(link):
-    """The link's solid in its print orientation (a copy)."""
-    shape = link.Shape.copy()
-    shape.Placement = App.Placement()  # the link's own DH frame
-    lift = -shape.BoundBox.ZMin
-    shape.translate(App.Vector(0, 0, lift))
-    return shape
-
-
-def _links(doc):
-    _, links, _ = mechanism_parts(doc)
-    doc.recompute()
-    bad = [link.Label for link in links if not link.isValid() or link.Shape.isNull()]
-    if bad:
-        raise ValueError(f"cannot export: {', '.join(bad)} not valid (see the report view)")
-    return links
+#: File formats of the plates.
+PLATE_FORMATS = ("3mf", "stl")
 
 
 def _prepare(folder):
-    os.makedirs(folder, exist_ok=True)
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot create the folder {folder}: {exc.strerror}") \
+            from None
     return folder
 
 
-def export_stl(doc, folder):
-    """Write <Label>.stl for every link; returns the paths.  ValueError if a mesh is not a
-    closed manifold."""
+def _mesh(shape, label):
+    mesh = MeshPart.meshFromShape(Shape=shape, LinearDeflection=STL_LINEAR_DEFLECTION,
+                                  AngularDeflection=STL_ANGULAR_DEFLECTION, Relative=False)
+    if not mesh.isSolid() or mesh.hasNonManifolds() or mesh.hasSelfIntersections():
+        raise ValueError(f"{label}: the STL mesh is not a closed manifold")
+    return mesh
+
+
+def _warn(job):
+    for text in job.warnings:
+        App.Console.PrintWarning(f"Rational Linkages: {text}\n")
+
+
+def export_stl(doc, folder, job=None):
+    """Write <Label>.stl for every printed part in print orientation; returns the paths.
+    `job` a printing.PrintJob of the document (prepared if not given).  Parts that do not
+    fit the bed are written too, with a warning.  ValueError if a mesh is not a closed
+    manifold."""
     folder = _prepare(folder)
+    job = job or prepare_print(doc)
+    _warn(job)
     paths = []
-    for link in _links(doc):
-        mesh = MeshPart.meshFromShape(Shape=print_shape(link),
-                                      LinearDeflection=STL_LINEAR_DEFLECTION,
-                                      AngularDeflection=STL_ANGULAR_DEFLECTION, Relative=False)
-        if not mesh.isSolid() or mesh.hasNonManifolds() or mesh.hasSelfIntersections():
-            raise ValueError(f"{link.Label}: the STL mesh is not a closed manifold")
-        path = os.path.join(folder, f"{link.Label}.stl")
-        mesh.write(path)
-        paths.append(path)
+    for part in job.parts:
+        mesh = _mesh(part.shape, part.label)
+        paths.append(write_atomically(os.path.join(folder, f"{part.label}.stl"),
+                                      lambda tmp, m=mesh: m.write(tmp, "STL")))
     return paths
 
 
-def export_step(doc, folder):
-    """Write <Label>.step for every link (print orientation); returns the paths."""
+def export_step(doc, folder, job=None):
+    """Write <Label>.step for every printed part (print orientation); returns the paths."""
     folder = _prepare(folder)
+    job = job or prepare_print(doc)
     paths = []
-    for link in _links(doc):
-        path = os.path.join(folder, f"{link.Label}.step")
-        print_shape(link).exportStep(path)
-        paths.append(path)
+    for part in job.parts:
+        path = os.path.join(folder, f"{part.label}.step")
+
+        def write(tmp, shape=part.shape):
+            shape.exportStep(tmp)
+            if not os.path.getsize(tmp):
+                raise OSError(5, "FreeCAD wrote an empty STEP file")
+        paths.append(write_atomically(path, write))
     return paths
+
+
+def export_plates(doc, folder, file_format="3mf", job=None):
+    """Lay every printed part that fits the bed out on plates of the bed's size (no overlap,
+    printing.PLATE_GAP apart) and write plate_<k>.3mf (or .stl) per plate; returns the
+    paths."""
+    if file_format not in PLATE_FORMATS:
+        raise ValueError(f"plate format must be one of {', '.join(PLATE_FORMATS)}, got "
+                         f"{file_format!r}")
+    folder = _prepare(folder)
+    job = job or prepare_print(doc)
+    _warn(job)
+    paths = []
+    for number, plate in enumerate(job.plates, start=1):
+        meshes = [_mesh(placed_shape(job, index, x, y, turned), job.parts[index].label)
+                  for index, x, y, turned in plate]
+        path = os.path.join(folder, f"plate_{number}.{file_format}")
+        paths.append(write_atomically(path, lambda tmp, ms=meshes: _write_plate(ms, tmp,
+                                                                                file_format)))
+    return paths
+
+
+def placed_shape(job, index, x, y, turned):
+    """The shape of job.parts[index] on its plate: turned by 90 degrees about z if
+    `turned`, its footprint's lower-left corner at (x, y)."""
+    shape = job.parts[index].shape.copy()
+    if turned:
+        shape.rotate(App.Vector(0, 0, 0), App.Vector(0, 0, 1), 90)
+    box = shape.BoundBox
+    shape.translate(App.Vector(x - box.XMin, y - box.YMin, 0))
+    return shape
+
+
+def _write_plate(meshes, path, file_format):
+    combined = Mesh.Mesh()
+    for mesh in meshes:
+        combined.addMesh(mesh)
+    if file_format == "stl":
+        combined.write(path, "STL")
+        return
+    tmp_doc = App.newDocument("RationalLinkagesPlate", "Plate", True)   # hidden
+    try:
+        feature = tmp_doc.addObject("Mesh::Feature", "Plate")
+        feature.Mesh = combined
+        Mesh.export([feature], path)        # the format follows the extension
+    finally:
+        App.closeDocument(tmp_doc.Name)
+
+
+PARTS_LIST_COLUMNS = ("part", "kind", "count", "plate", "size_x_mm", "size_y_mm",
+                      "size_z_mm", "base_mm2", "support_mm2", "vertical_bores",
+                      "volume_cm3", "pla_g")
+
+
+def export_parts_list(doc, folder, job=None):
+    """Write parts.csv and parts.txt: every printed part (size as printed, base, support
+    area, vertical bores, volume, grams of PLA printed solid, plate) and the hardware to
+    buy for screw joints; returns the two paths."""
+    folder = _prepare(folder)
+    job = job or prepare_print(doc)
+    rows = []
+    for k, part in enumerate(job.parts):
+        kind = "pin" if part.label.startswith("Pin") else "link"
+        plate = job.plate_of(k)
+        rows.append([part.label, kind, 1, plate if plate else "none (too large)"]
+                    + [f"{v:.1f}" for v in part.size]
+                    + [f"{part.base_area:.0f}", f"{part.support_area:.0f}",
+                       part.vertical_bores, f"{part.volume / 1000:.2f}", f"{part.mass:.1f}"])
+    for text, count in job.hardware:
+        rows.append([text, "hardware", count] + [""] * (len(PARTS_LIST_COLUMNS) - 3))
+
+    def write_csv(tmp):
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(PARTS_LIST_COLUMNS)
+            writer.writerows(rows)
+
+    bed = " x ".join(f"{v:g}" for v in job.bed)
+    lines = [f"Parts list of {doc.Label} (bed {bed} mm, {len(job.plates)} plate(s))", ""]
+    lines += [part.text() + (f", plate {job.plate_of(k)}" if job.plate_of(k) else "")
+              for k, part in enumerate(job.parts)]
+    if job.hardware:
+        lines += ["", "Hardware:"] + [f"  {count} x {text}" for text, count in job.hardware]
+    if job.warnings:
+        lines += ["", "Warnings:"] + [f"  {w}" for w in job.warnings]
+    total = sum(p.mass for p in job.parts)
+    lines += ["", f"Total: {len(job.parts)} printed parts, {total:.0f} g PLA printed solid "
+              "(less with infill)."]
+
+    def write_text(tmp):
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write("\n".join(lines) + "\n")
+
+    return [write_atomically(os.path.join(folder, "parts.csv"), write_csv),
+            write_atomically(os.path.join(folder, "parts.txt"), write_text)]
 
 
 def export_design_csv(doc, path):
     """Write the Design sheet's table (mm, degrees) as CSV: i, d, a, alpha, cp0, cp1, then
-    the parameter cells."""
+    the parameter cells (joint_style as text)."""
     _, links, sheet = mechanism_parts(doc)
     if sheet is None:
         raise ValueError("the document has no Design spreadsheet")
     doc.recompute()
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(["i", "d_mm", "a_mm", "alpha_deg", "cp0_mm", "cp1_mm"])
-        for i in range(len(links)):
-            writer.writerow([i] + [f"{_value(sheet, f'{key}_{i}'):.9f}"
-                                   for key in ("d", "a", "alpha", "cp0", "cp1")])
-        for name in ("joint_length", "scale", "hub_radius", "pin_radius", "clearance",
-                     "axial_gap", "arm_radius"):
-            writer.writerow([name, f"{_value(sheet, name):.9g}"])
-    return path
+    _prepare(os.path.dirname(os.path.abspath(path)))
+    rows = [["i", "d_mm", "a_mm", "alpha_deg", "cp0_mm", "cp1_mm"]]
+    for i in range(len(links)):
+        rows.append([i] + [f"{_value(sheet, f'{key}_{i}'):.9f}"
+                           for key in ("d", "a", "alpha", "cp0", "cp1")])
+    rows.append(["joint_style", str(sheet.get("joint_style"))
+                 if sheet.getCellFromAlias("joint_style") else "pin"])
+    for name in ("joint_length", "scale") + tuple(n for n, _, _ in PHYSICAL_DEFAULTS
+                                                    + BED_DEFAULTS):
+        if sheet.getCellFromAlias(name):
+            rows.append([name, f"{_value(sheet, name):.9g}"])
+
+    def write(tmp):
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            csv.writer(fh).writerows(rows)
+    return write_atomically(path, write)
 
 
 def _value(sheet, alias):
     value = sheet.get(alias)
-    return float(getattr(value, "Value", value))
+    value = getattr(value, "Value", value)
+    if isinstance(value, str) or not isinstance(value, (int, float)):
+        raise ValueError(f"Design cell {alias} is not a number: {value!r}")
+    return float(value)
 
 
+class MechanismExport:
+    """What export_mechanism wrote: paths, job (the printing.PrintJob: parts, plates,
+    hardware) and warnings (parts that do not fit the bed)."""
 
+    def __init__(self, paths, job):
+        self.paths = paths
+        self.job = job
+        self.warnings = list(job.warnings)
+
+
+def export_mechanism(doc, folder, plates=True, plate_format="3mf", progress=None):
+    """Everything to print the mechanism, into `folder`: one STL and one STEP per printed
+    part (print orientation), with plates=True the plates (plate_<k>.3mf or .stl), the
+    parts list (parts.csv, parts.txt) and the design table (design.csv).  progress(fraction,
+    text) as for printing.prepare_print (return False to cancel).  Returns a
+    MechanismExport; its warnings name the parts that do not fit the bed."""
+    mechanism_parts(doc)
+
+    def step(fraction, text):
+        if progress is not None and progress(fraction, text) is False:
+            raise RuntimeError("cancelled")
+
+    job = prepare_print(doc, progress=None if progress is None
+                        else lambda f, t: progress(0.6 * f, t))
+    step(0.6, "writing STL files")
+    paths = list(export_stl(doc, folder, job))
+    step(0.75, "writing STEP files")
+    paths += export_step(doc, folder, job)
+    if plates:
+        step(0.85, "laying out the plates")
+        paths += export_plates(doc, folder, plate_format, job)
+    paths += export_parts_list(doc, folder, job)
+    paths.append(export_design_csv(doc, os.path.join(folder, "design.csv")))
+    step(1.0, "done")
+    return MechanismExport(paths, job)

@@ -24,7 +24,6 @@ import FreeCAD as App
 from kinematics import (DualQuaternion, FactorizationProvider, MotionInterpolation,
                         RationalCurve, RationalMechanism)
 
-from .export import export_design_csv, export_step, export_stl
 from .line_model import TYPE as LINE_MODEL_TYPE
 from .mechanism_document import (LINK_TYPE, MOTION_TYPE, find_motion,
                                  make_mechanism, mechanism_parts, printable_scale, proxy_type)
@@ -36,7 +35,7 @@ __all__ = ["parse_number", "parse_coefficient_table", "polynomial_text", "Polyno
            "mechanism_from_poses", "make_mechanism_from_poses", "curve_path",
            "find_motion", "target_document", "physical_mechanism", "connection_points_mm",
            "set_connection_point_mm", "store_physical_model", "links_of_segment",
-           "collision_report", "set_angle", "export_mechanism", "mechanism_source", "scale_for",
+           "collision_report", "set_angle", "mechanism_source", "scale_for",
            "transaction"]
 
 STUDY_NAMES = tuple(f"p{i}" for i in range(8))
@@ -440,15 +439,6 @@ def set_angle(doc, angle):
         motion.Angle = float(angle)
         doc.recompute()
     return motion
-
-
-def export_mechanism(doc, folder):
-    """One STL and one STEP per link and design.csv into `folder`; the written paths."""
-    mechanism_parts(doc)
-    paths = list(export_stl(doc, folder))
-    paths += export_step(doc, folder)
-    paths.append(export_design_csv(doc, os.path.join(folder, "design.csv")))
-    return paths
 
 
 def mechanism_source(doc, selection=()):
