@@ -33,6 +33,7 @@ from .link_geometry import link_solid, pin_solid
 from .line_model import make_line_model
 
 __all__ = ["make_mechanism", "printable_scale", "mechanism_parts", "joint_pins", "find_motion",
+           "upgrade_document",
            "proxy_type", "LINK_TYPE", "PIN_TYPE", "MOTION_TYPE", "PHYSICAL_DEFAULTS",
            "BED_DEFAULTS", "pose_placement"]
 
@@ -142,19 +143,28 @@ def _make_design_sheet(doc, design):
     params = [("joint_length", f"={design.joint_length:g} mm",
                "joint segment length the connection points were fitted to"),
               ("scale", f"={design.scale:.12g}", "mm per unit of the kinematics (informative)")]
-    params += [("joint_style", JOINT_STYLES[0],
-                "joint: pin (printed snap pins), M3 or M4 (screw and nut)")]
-    params += [(name, f"={value:g} mm", text)
-               for name, value, text in PHYSICAL_DEFAULTS + BED_DEFAULTS]
+    _add_parameter_cells(sheet, row + 1, params + _part_parameters())
+    sheet.setColumnWidth("A", 110)
+    sheet.recompute()  # aliases must have values before expressions can bind to them
+    return sheet
+
+
+def _part_parameters():
+    """(alias, cell content, description) of the joint style, physical and bed cells."""
+    return ([("joint_style", JOINT_STYLES[0],
+              "joint: pin (printed snap pins), M3 or M4 (screw and nut)")]
+            + [(name, f"={value:g} mm", text)
+               for name, value, text in PHYSICAL_DEFAULTS + BED_DEFAULTS])
+
+
+def _add_parameter_cells(sheet, first_row, params):
+    """Rows of name (column A), value with its alias (B) and description (C)."""
     for k, (name, value, text) in enumerate(params):
-        r = row + 1 + k
+        r = first_row + k
         sheet.set(f"A{r}", name)
         sheet.set(f"B{r}", value)
         sheet.setAlias(f"B{r}", name)
         sheet.set(f"C{r}", text)
-    sheet.setColumnWidth("A", 110)
-    sheet.recompute()  # aliases must have values before expressions can bind to them
-    return sheet
 
 
 # --- link feature -------------------------------------------------------------------------
@@ -259,6 +269,14 @@ class MotionDriver(FeatureProxy):
     def add_properties(obj):
         _add_motion_properties(obj)
 
+    def onDocumentRestored(self, obj):
+        super().onDocumentRestored(obj)
+        if not obj.PinNames:
+            App.Console.PrintWarning(
+                f"Rational Linkages: {obj.Document.Label} is from before joints had separate "
+                "pins; freecad_rl.upgrade_document(App.ActiveDocument) adds the pins and the "
+                "Design cells for them\n")
+
     def execute(self, obj):
         m = self.mechanism(obj)
         t = m.t_from_angle(math.radians(float(obj.Angle)))
@@ -359,6 +377,33 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=41.0, collision
     return motion
 
 
+def _add_pins(doc, motion, sheet, links, assembly):
+    """Create the pin features Pin0..Pin{N-1} (pin j on joint j, carried by link j-1),
+    bound to the Design cells, in the Assembly; returns them."""
+    n = len(links)
+    pins = []
+    for j in range(n):
+        pin = doc.addObject("Part::FeaturePython", f"Pin{j}")
+        pin.Label = f"Pin{j}"
+        PinFeature(pin)
+        carrier = links[(j - 1) % n]
+        pin.JointIndex = j
+        pin.LinkIndex = carrier.LinkIndex
+        pin.HomeFrame = carrier.HomeFrame
+        pin.Placement = carrier.Placement
+        pin.Motion = motion
+        _bind_to_sheet(pin, sheet, carrier.LinkIndex, n)
+        if assembly is not None:
+            assembly.addObject(pin)
+        pin.Visibility = True
+        if App.GuiUp:
+            ViewProviderPin(pin.ViewObject)
+            pin.ViewObject.ShapeColor = PIN_COLOR
+        pins.append(pin)
+    motion.PinNames = [pin.Name for pin in pins]
+    return pins
+
+
 def _bind_to_sheet(obj, sheet, i, n):
     """Bind the dimension properties of link i's features (the link, the pin it carries)
     to the Design cells."""
@@ -398,21 +443,7 @@ def _build(mechanism, doc, scale, design):
         assembly.addObject(link)
         links.append(link)
     motion.LinkNames = [link.Name for link in links]
-    pins = []
-    for j in range(N):
-        pin = doc.addObject("Part::FeaturePython", f"Pin{j}")
-        pin.Label = f"Pin{j}"
-        PinFeature(pin)
-        carrier = links[(j - 1) % N]
-        pin.JointIndex = j
-        pin.LinkIndex = carrier.LinkIndex
-        pin.HomeFrame = carrier.HomeFrame
-        pin.Placement = carrier.HomeFrame
-        pin.Motion = motion
-        _bind_to_sheet(pin, sheet, carrier.LinkIndex, N)
-        assembly.addObject(pin)
-        pins.append(pin)
-    motion.PinNames = [pin.Name for pin in pins]
+    _add_pins(doc, motion, sheet, links, assembly)
     tool_frame = doc.addObject("Part::Feature", "ToolFrame")
     tool_frame.Label = "ToolFrame"
     tool_frame.Shape = _tool_frame_shape(0.2 * PRINTABLE_SIZE_MM)
@@ -425,21 +456,51 @@ def _build(mechanism, doc, scale, design):
     joint_axes.setExpression("Angle", f"{motion.Name}.Angle")
     for obj in (tool_frame, tool_path, joint_axes):
         assembly.addObject(obj)
-    for obj in [assembly, tool_frame, tool_path, joint_axes] + links + pins:
+    for obj in [assembly, tool_frame, tool_path, joint_axes] + links:
         obj.Visibility = True  # headless documents must show up when opened in the GUI
     if App.GuiUp:
         ViewProviderMotion(motion.ViewObject)
         for k, link in enumerate(links):
             ViewProviderLink(link.ViewObject)
             link.ViewObject.ShapeColor = LINK_COLORS[k % len(LINK_COLORS)]
-        for pin in pins:
-            ViewProviderPin(pin.ViewObject)
-            pin.ViewObject.ShapeColor = PIN_COLOR
         tool_path.ViewObject.LineColor = (0.0, 0.3, 0.9)
         tool_path.ViewObject.LineWidth = 2.0
         tool_frame.ViewObject.LineColor = (0.0, 0.3, 0.9)
         tool_frame.ViewObject.LineWidth = 3.0
     return motion
+
+
+def upgrade_document(doc):
+    """Bring a mechanism document from before separate joint pins up to date, one undo step:
+    the Design cells it lacks (joint_style, pin sizes, bed) are added below the others with
+    their defaults, the links' new properties are bound to them, and the pin features are
+    created.  Returns the number of pins added (0 for a current document)."""
+    motion, links, sheet = mechanism_parts(doc)
+    if MotionDriver.pins(motion):
+        return 0
+    if sheet is None:
+        raise ValueError("the document has no Design spreadsheet")
+    n = len(links)
+    doc.openTransaction("Upgrade mechanism")
+    try:
+        missing = [p for p in _part_parameters() if not sheet.getCellFromAlias(p[0])]
+        row = max(int(sheet.getCellFromAlias(name)[1:]) for name in
+                  ("joint_length", "scale", "hub_radius", "arm_radius")
+                  if sheet.getCellFromAlias(name))
+        while any(sheet.getContents(f"{col}{row + 1}") for col in "ABC"):
+            row += 1       # below whatever the user wrote under the parameters
+        _add_parameter_cells(sheet, row + 1, missing)
+        sheet.recompute()
+        for link in links:
+            _bind_to_sheet(link, sheet, link.LinkIndex, n)
+        assembly = next((o for o in doc.getObjectsByLabel("Assembly")), None)
+        _add_pins(doc, motion, sheet, links, assembly)
+        doc.recompute()
+    except Exception:
+        doc.abortTransaction()
+        raise
+    doc.commitTransaction()
+    return n
 
 
 def find_motion(doc):

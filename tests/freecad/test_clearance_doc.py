@@ -54,18 +54,21 @@ def test_solids_never_overlap_over_the_cycle(prototype):
 
 
 def test_capsules_contain_the_solids(prototype):
-    """Every vertex of every link's tessellation lies in one of that link's capsules, so
-    the capsules' clearance can never exceed the solids'."""
+    """Every vertex of every part's tessellation (links and pins) lies in one of that part's
+    capsules, so the capsules' clearance can never exceed the solids'."""
     doc, motion = prototype
     motion.Angle = 0.0
     doc.recompute()
     mechanism, scale = freecad_rl.clearance_doc.document_mechanism(doc)
-    parts = freecad_rl.printed_parts(doc)
-    model = body_model(mechanism, scale, [p.Proxy.dimensions(p) for p in parts])
-    for k, part in enumerate(parts):
+    links = freecad_rl.mechanism_parts(doc)[1]
+    model = body_model(mechanism, scale, [p.Proxy.dimensions(p) for p in links])
+    parts = [part for part, _ in freecad_rl.physical_parts(doc)]
+    assert len(parts) == 2 * len(links)
+    for part in parts:
         points, _ = part.Shape.tessellate(0.05)
         pts = np.array([[v.x, v.y, v.z] for v in points])
-        mine = np.flatnonzero(model.link == k)
+        mine = [c for c, (label, _) in enumerate(model.names) if label == part.Label]
+        assert mine
         outside = np.full(len(pts), np.inf)
         for c in mine:
             a, b, r = model.start[c], model.end[c], model.radius[c]
@@ -85,8 +88,11 @@ def test_one_source_of_truth(prototype):
     report = freecad_rl.clearance_report(doc, margin=MARGIN)
     labels = {p.Label for p in freecad_rl.printed_parts(doc)}
     assert {label for pair in report.pairs for label in pair.parts} == labels
-    n = len(labels)
-    assert len(report.pairs) == n * (n - 1) // 2
+    # every pair of parts but each pin with the link that carries it (they move as one)
+    n, joints = len(labels), len(labels) // 2
+    assert len(report.pairs) == n * (n - 1) // 2 - joints
+    carried = {(f"Pin{j}", f"Link{(j - 1) % joints}") for j in range(joints)}
+    assert not carried & {tuple(sorted(pair.parts, reverse=True)) for pair in report.pairs}
 
 
 def test_make_collision_free_is_one_undo_step(doc, bennett):

@@ -67,3 +67,28 @@ def test_spreadsheet_edit_after_reopen(old_doc):
     old_doc.recompute()
     after = [link.Shape.Volume for link in links]
     assert all(a > b for a, b in zip(after, before))
+
+
+def test_upgrade_adds_pins_and_cells(old_doc):
+    """A document from before separate pins: its links rebuild with both hubs bored, and
+    upgrade_document adds the cells and pins (one undo step) so the joints hold again."""
+    motion, links, sheet = freecad_rl.mechanism_parts(old_doc)
+    assert freecad_rl.joint_pins(old_doc) == []
+    assert not sheet.getCellFromAlias("joint_style")
+    old_doc.UndoMode = 1
+    undo = old_doc.UndoCount
+    assert freecad_rl.upgrade_document(old_doc) == 4
+    assert old_doc.UndoCount == undo + 1
+    pins = freecad_rl.joint_pins(old_doc)
+    assert [p.JointIndex for p in pins] == [0, 1, 2, 3]
+    assert sheet.get("joint_style") == "pin" and sheet.get("bed_x").Value == 220.0
+    for obj in links + pins:
+        assert obj.isValid() and len(obj.Shape.Solids) == 1
+        assert dict(obj.ExpressionEngine)["Clearance"] == f"{sheet.Name}.clearance"
+    for pin in pins:
+        for link in links:
+            assert pin.Shape.common(link.Shape).Volume < 1e-6
+    sheet.set(sheet.getCellFromAlias("joint_style"), "M4")
+    old_doc.recompute()
+    assert all(p.isValid() for p in pins) and freecad_rl.printed_parts(old_doc) == links
+    assert freecad_rl.upgrade_document(old_doc) == 0

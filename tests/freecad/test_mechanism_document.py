@@ -21,7 +21,7 @@ import Part
 
 import freecad_rl
 from freecad_rl import mechanism_document
-from freecad_rl.mechanism_document import LINK_TYPE, MOTION_TYPE, PHYSICAL_DEFAULTS
+from freecad_rl.mechanism_document import LINK_TYPE, MOTION_TYPE, PHYSICAL_DEFAULTS, PIN_TYPE
 from kinematics import (DualQuaternion, FactorizationProvider, MotionInterpolation,
                         RationalMechanism)
 from kinematics.lines import line_angle, line_distance, line_from_point_direction
@@ -108,19 +108,22 @@ def _physical(doc):
 
 
 def _check_hubs_on_axes(doc, mechanism, angle_deg, scale):
-    """Both links of every joint j have cylinders on the kinematic axis j: link j its hub and
-    pin, link j-1 its hub and the bore for that pin."""
+    """Both links of every joint j have cylinders on the kinematic axis j, its hub and the
+    bore, and pin j has its shaft and head there."""
     n = mechanism.num_joints
     phys = _physical(doc)
     hub, pin = round(phys["hub_radius"], 6), round(phys["pin_radius"], 6)
+    head = round(phys["pin_head_radius"], 6)
     bore = round(phys["pin_radius"] + phys["clearance"], 6)
     kin = _kinematic_axes_mm(mechanism, angle_deg, scale)
     cyl = [_cylinders(link.Shape) for link in _links(doc, n)]
+    pins = freecad_rl.joint_pins(doc)
     for j in range(n):
-        second = _radii_on(cyl[j], kin[j])
-        first = _radii_on(cyl[(j - 1) % n], kin[j])
-        assert {hub, pin} <= set(second), (angle_deg, j, second)
-        assert {hub, bore} <= set(first), (angle_deg, j - 1, first)
+        for link in (j, (j - 1) % n):
+            radii = _radii_on(cyl[link], kin[j])
+            assert {hub, bore} <= set(radii), (angle_deg, j, link, radii)
+        radii = _radii_on(_cylinders(pins[j].Shape), kin[j])
+        assert {pin, head} <= set(radii), (angle_deg, j, radii)
 
 
 def _same_placement(p, q, tol):
@@ -207,18 +210,33 @@ def test_make_mechanism_builds_the_document_model(doc, bennett):
                     "CP1Prev": f"cp1_{p}", "CP0Next": f"cp0_{nx}",
                     "HubRadius": "hub_radius", "PinRadius": "pin_radius",
                     "Clearance": "clearance", "AxialGap": "axial_gap",
-                    "ArmRadius": "arm_radius"}
-        assert bound == {prop: f"{sheet.Name}.{cell}" for prop, cell in expected.items()}
+                    "ArmRadius": "arm_radius", "PinHeadRadius": "pin_head_radius",
+                    "PinHeadHeight": "pin_head_height", "SnapLip": "snap_lip"}
+        assert bound == {prop: f"{sheet.Name}.{cell}" for prop, cell in expected.items()} | {
+            "JointStyle": f"{sheet.Name}.joint_style"}
         for prop, cell in expected.items():
             assert getattr(link, prop).Value == pytest.approx(_value(sheet, cell), abs=1e-9)
+        assert link.JointStyle == sheet.get("joint_style") == "pin"
         _check_solid(link.Shape)
         assert link.isValid()
+
+    # pins: pin j holds joint j, bound to the cells of link j-1 that carries it
+    pins = freecad_rl.joint_pins(doc)
+    assert [pin.Label for pin in pins] == [f"Pin{j}" for j in range(n)]
+    for j, pin in enumerate(pins):
+        carrier = links[(j - 1) % n]
+        assert pin.Proxy.Type == PIN_TYPE and pin.JointIndex == j
+        assert pin.LinkIndex == carrier.LinkIndex
+        assert dict(pin.ExpressionEngine) == dict(carrier.ExpressionEngine)
+        assert pin.HomeFrame.Matrix == carrier.HomeFrame.Matrix
+        _check_solid(pin.Shape)
 
     # Assembly holds the links and the helpers
     assemblies = doc.getObjectsByLabel("Assembly")
     assert len(assemblies) == 1 and assemblies[0].TypeId == "App::Part"
     members = {o.Label for o in assemblies[0].Group}
-    assert members >= {f"Link{i}" for i in range(n)} | {"ToolPath", "ToolFrame", "JointAxes"}
+    assert members >= ({f"Link{i}" for i in range(n)} | {f"Pin{j}" for j in range(n)}
+                       | {"ToolPath", "ToolFrame", "JointAxes"})
     for label in ("ToolPath", "ToolFrame", "JointAxes"):
         helper = doc.getObjectsByLabel(label)[0]
         assert helper.isValid() and not helper.Shape.isNull()
@@ -230,6 +248,7 @@ def test_make_mechanism_builds_the_document_model(doc, bennett):
     assert motion.Angle.Unit == App.Units.Quantity("1 deg").Unit
     assert motion.Scale == pytest.approx(BENNETT_SCALE)
     assert list(motion.LinkNames) == [link.Name for link in links]
+    assert list(motion.PinNames) == [pin.Name for pin in pins]
     assert all(o.isValid() for o in doc.Objects)
 
 
@@ -502,20 +521,25 @@ def test_bad_input_raises_and_leaves_the_document_unchanged(doc, bennett, kwargs
 
 def test_export_stl_step_csv(doc, bennett, tmp_path, capsys):
     freecad_rl.make_mechanism(bennett, doc, scale=BENNETT_SCALE)
-    links = _links(doc, 4)
+    job = freecad_rl.prepare_print(doc)
+    labels = [f"Link{i}" for i in range(4)] + [f"Pin{j}" for j in range(4)]
+    assert [part.label for part in job.parts] == labels
     sizes = {}
     stl_paths = freecad_rl.export_stl(doc, str(tmp_path / "stl"))
-    assert [os.path.basename(p) for p in stl_paths] == [f"Link{i}.stl" for i in range(4)]
-    for link, path in zip(links, stl_paths):
+    assert [os.path.basename(p) for p in stl_paths] == [f"{label}.stl" for label in labels]
+    for part, path in zip(job.parts, stl_paths):
         mesh = Mesh.Mesh(path)
         assert mesh.CountFacets > 0
         assert mesh.isSolid()
         assert not mesh.hasNonManifolds()
-        assert mesh.Volume == pytest.approx(link.Shape.Volume, rel=0.01)
+        assert mesh.Volume == pytest.approx(part.shape.Volume, rel=0.01)
+        # what is printed is the part, less at most the flat cut under it
+        assert part.source.Shape.Volume * 0.97 < part.shape.Volume <= \
+            part.source.Shape.Volume * (1 + 1e-9)
         sizes[os.path.basename(path)] = os.path.getsize(path)
     step_paths = freecad_rl.export_step(doc, str(tmp_path / "step"))
-    assert [os.path.basename(p) for p in step_paths] == [f"Link{i}.step" for i in range(4)]
-    for link, path in zip(links, step_paths):
+    assert [os.path.basename(p) for p in step_paths] == [f"{label}.step" for label in labels]
+    for part, path in zip(job.parts, step_paths):
         shape = Part.read(path)
         assert len(shape.Solids) == 1
         solid = shape.Solids[0]
@@ -523,11 +547,11 @@ def test_export_stl_step_csv(doc, bennett, tmp_path, capsys):
         assert all(shell.isClosed() for shell in solid.Shells)
         # the exact geometry comes back: the same faces (kind, radius) and bounding box; the
         # volume agrees up to OCC's numerical integration (1.7e-6 relative seen on FreeCAD 1.0)
-        original = freecad_rl.export.print_shape(link)
+        original = part.shape
         assert _faces_signature(solid) == _faces_signature(original)
         for a, b in zip(_bound_box(solid), _bound_box(original)):
             assert a == pytest.approx(b, abs=1e-6)
-        assert solid.Volume == pytest.approx(link.Shape.Volume, rel=1e-5)
+        assert solid.Volume == pytest.approx(original.Volume, rel=1e-5)
         sizes[os.path.basename(path)] = os.path.getsize(path)
     csv_path = freecad_rl.export_design_csv(doc, str(tmp_path / "design.csv"))
     with open(csv_path, newline="", encoding="utf-8") as fh:
@@ -537,7 +561,9 @@ def test_export_stl_step_csv(doc, bennett, tmp_path, capsys):
     table = [r for r in rows[1:] if r[0].isdigit()]
     assert [int(r[0]) for r in table] == [0, 1, 2, 3]
     assert [round(float(r[header.index("a_mm")]), 6) for r in table] == TABLE1_A
-    params = {r[0]: float(r[1]) for r in rows[1:] if not r[0].isdigit()}
+    assert ["joint_style", "pin"] in rows
+    params = {r[0]: float(r[1]) for r in rows[1:] if not r[0].isdigit() and r[0] != "joint_style"}
+    assert params["bed_x"] == 220.0 and params["clearance"] == pytest.approx(0.3)
     assert params["scale"] == pytest.approx(BENNETT_SCALE)
     assert params["hub_radius"] == pytest.approx(8.0)
     sizes["design.csv"] = os.path.getsize(csv_path)

@@ -273,11 +273,14 @@ def test_mechanism_source_for_save(doc):
 
 def test_export_mechanism(doc, tmp_path):
     workflow.make_mechanism_from_polynomials(BENNETT, doc)
-    paths = workflow.export_mechanism(doc, str(tmp_path / "print"))
-    names = sorted(os.path.basename(p) for p in paths)
-    assert names == sorted([f"Link{i}.{e}" for i in range(4) for e in ("stl", "step")]
-                           + ["design.csv"])
-    assert all(os.path.getsize(p) > 0 for p in paths)
+    result = freecad_rl.export_mechanism(doc, str(tmp_path / "print"))
+    names = sorted(os.path.basename(p) for p in result.paths)
+    assert names == sorted([f"{part}{i}.{e}" for part in ("Link", "Pin") for i in range(4)
+                            for e in ("stl", "step")]
+                           + ["design.csv", "parts.csv", "parts.txt", "plate_1.3mf"])
+    assert all(os.path.getsize(p) > 0 for p in result.paths)
+    assert result.warnings == []
+    assert not [f for f in os.listdir(tmp_path / "print") if ".tmp" in f]
 
 
 def test_edited_physical_model_survives_save_and_open(tmp_path):
