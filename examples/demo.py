@@ -9,8 +9,10 @@
    connection points, like the paper's Table 1), its clearance report and the line-model
    check of the same connection points;
 4. for both, in FreeCAD (its GUI under Xvfb, no display needed; examples/render_demo.py):
-   the parametric document (Design sheet, links, Assembly, Motion) saved as FCStd, one STL
-   and one STEP per link, the design table as CSV, and PNG renders at three angles.
+   the parametric document (Design sheet, links, pins, Assembly, Motion) saved as FCStd,
+   one STL and one STEP per printed part in print orientation, the plates (3MF), the parts
+   list, the design table as CSV, the assembly order, PNG renders at three angles and an
+   exploded view.
 Everything lands in build/demo/.
 """
 

@@ -2,9 +2,12 @@
 """Run inside FreeCAD's GUI by examples/demo.py (under Xvfb).  For each job of RL_DEMO_JOBS
 (JSON list of {name, mechanism (JSON file, with its collision-free connection points),
 scale}): build the parametric document with freecad_rl.make_mechanism (keeping the file's
-connection points), check its clearance from the document's own cells, check that every
-part fits the print bed, save it as FCStd, export STL, STEP and the design CSV, render the
-assembly at three angles of joint 0; write a report to RL_DEMO_OUT/freecad_demo.txt; quit."""
+connection points), check its clearance from the document's own cells (links and pins) and
+with FreeCAD's solids, export everything to print (freecad_rl.export_mechanism: STL and STEP
+per part in print orientation, the plates as 3MF, the parts list, the design CSV), warn about
+parts that do not fit the bed, save the document as FCStd, render the assembly at three
+angles of joint 0 and an exploded view (pins pulled out along their axes), write the
+assembly order; write a report to RL_DEMO_OUT/freecad_demo.txt; quit."""
 
 import json
 import os
@@ -16,13 +19,11 @@ import FreeCADGui as Gui
 from PySide import QtCore
 
 ANGLES = (0.0, 120.0, 240.0)
-#: The print bed (mm) every part must fit, in its print orientation.
-BED_MM = (220.0, 220.0, 250.0)
 
 
 def run_job(job, out, lines):
     import freecad_rl
-    from freecad_rl.export import print_shape
+    from freecad_rl.printing import assembly_instructions, explode_pins
     from kinematics import RationalMechanism
     m = RationalMechanism.from_saved_file(job["mechanism"])
     name = job["name"]
@@ -40,17 +41,22 @@ def run_job(job, out, lines):
                  f"(at {sweep.gap_angle:g} deg)")
     if sweep.overlap > 1e-6 or sweep.gap < 0.9 * report.margin:
         lines.append(f"ERROR: {name}: the solids collide")
-    for part in freecad_rl.printed_parts(doc):
-        box = print_shape(part).BoundBox
-        size = (box.XLength, box.YLength, box.ZLength)
-        fits = all(a <= b for a, b in zip(sorted(size), sorted(BED_MM)))
-        lines.append(f"  {part.Label}: {size[0]:.0f} x {size[1]:.0f} x {size[2]:.0f} mm "
-                     + ("fits" if fits else "ERROR: does not fit") + " the "
-                     + " x ".join(f"{b:.0f}" for b in BED_MM) + " mm bed")
     folder = os.path.join(out, name)
-    stl = freecad_rl.export_stl(doc, folder)
-    step = freecad_rl.export_step(doc, folder)
-    csv_path = freecad_rl.export_design_csv(doc, os.path.join(folder, "design.csv"))
+    start = time.perf_counter()
+    exported = freecad_rl.export_mechanism(doc, folder)
+    printing = exported.job
+    lines.append(f"  print files ({time.perf_counter() - start:.1f} s): {len(printing.parts)} "
+                 f"parts on {len(printing.plates)} plate(s) of "
+                 + " x ".join(f"{b:g}" for b in printing.bed) + " mm")
+    for part in printing.parts:
+        lines.append("    " + part.text())
+    for text, count in printing.hardware:
+        lines.append(f"    {count} x {text}")
+    for warning in exported.warnings:
+        lines.append(f"  WARNING: {warning}")
+    instructions = os.path.join(folder, "assembly.txt")
+    with open(instructions, "w", encoding="utf-8") as fh:
+        fh.write("\n".join(assembly_instructions(doc)) + "\n")
     gui_doc = Gui.getDocument(doc.Name)
     for obj in doc.Objects:  # the Assembly's origin would dominate the view's extent
         if obj.TypeId in ("App::Origin", "App::Line", "App::Plane"):
@@ -63,24 +69,36 @@ def run_job(job, out, lines):
         motion.Angle = angle
         doc.recompute()
         Gui.Selection.clearSelection()
-        for link in freecad_rl.mechanism_parts(doc)[1]:
-            Gui.Selection.addSelection(link)
+        for part, _ in freecad_rl.physical_parts(doc):
+            Gui.Selection.addSelection(part)
         Gui.SendMsgToActiveView("ViewSelection")
         Gui.Selection.clearSelection()
         Gui.updateGui()
         png = os.path.join(out, f"{name}_{int(angle):03d}deg.png")
         view.saveImage(png, 1024, 768, "White")
         pngs.append(png)
-    render_s = time.perf_counter() - start
     motion.Angle = 0.0
     doc.recompute()
+    explode_pins(doc)
+    Gui.Selection.clearSelection()
+    for part, _ in freecad_rl.physical_parts(doc):
+        Gui.Selection.addSelection(part)
+    Gui.SendMsgToActiveView("ViewSelection")
+    Gui.Selection.clearSelection()
+    Gui.updateGui()
+    png = os.path.join(out, f"{name}_exploded.png")
+    view.saveImage(png, 1024, 768, "White")
+    pngs.append(png)
+    render_s = time.perf_counter() - start
+    doc.recompute()      # the Motion driver puts the pins back
     fcstd = os.path.join(out, f"{name}.FCStd")
     doc.saveAs(fcstd)
-    sizes = sum(os.path.getsize(p) for p in stl + step)
+    sizes = sum(os.path.getsize(p) for p in exported.paths)
     lines.append(f"{name}: {fcstd} ({os.path.getsize(fcstd) // 1024} kB), scale "
                  f"{motion.Scale:.6g} mm per unit")
-    lines.append(f"  {len(stl)} STL + {len(step)} STEP files in {folder} ({sizes // 1024} kB), "
-                 f"{os.path.basename(csv_path)}")
+    lines.append(f"  {len(exported.paths)} files in {folder} ({sizes // 1024} kB): "
+                 + ", ".join(sorted({os.path.splitext(p)[1] for p in exported.paths}))
+                 + ", assembly.txt")
     lines.append(f"  renders ({render_s:.1f} s): " + ", ".join(os.path.basename(p)
                                                               for p in pngs))
     App.closeDocument(doc.Name)

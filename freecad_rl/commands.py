@@ -160,40 +160,44 @@ class EditPhysicalModelCommand(_MechanismPanelCommand):
                            "follow live"}
 
 
-class ExportCommand:
-    """STL + STEP per link and the design table (design.csv) into a folder."""
+class ExportCommand(_MechanismPanelCommand):
+    """The Export for printing panel (joint style, bed, plates, folder, progress); with a
+    folder (macros, tests) it exports there directly with the document's settings."""
 
+    PANEL = task_panels.ExportPanel
     NAME = "Export for printing"
 
     def GetResources(self):
         return {"Pixmap": resources.icon_path("ExportLinks.svg"),
                 "MenuText": "Export for printing...",
-                "ToolTip": "Write one STL and one STEP per link (print orientation, closed "
-                           "manifold meshes) and the design table design.csv into a folder"}
-
-    def IsActive(self):
-        return _has_mechanism() and _no_panel_open()
+                "ToolTip": "Choose the joint style (printed pins or M3/M4 screws) and the "
+                           "printer's bed, then write one STL and one STEP per printed part "
+                           "(print orientation, closed manifold meshes), the plates (3MF or "
+                           "STL), the parts list and design.csv into a folder, with progress "
+                           "and Cancel"}
 
     def Activated(self, folder=None, doc=None):
+        """Open the panel (returned); with `folder`, export there at once with plates in
+        3MF and return the paths written (None after an error, which is shown)."""
+        if folder is None:
+            return super().Activated(doc)
         from PySide import QtCore, QtGui
         doc = doc or App.ActiveDocument
         if workflow.find_motion(doc) is None:
             _show_error(self.NAME, "The active document has no Rational Linkages mechanism.")
             return None
-        if folder is None:
-            folder = QtGui.QFileDialog.getExistingDirectory(_main_window(), self.NAME)
-        if not folder:
-            return None
         QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
         try:
-            paths = export.export_mechanism(doc, folder).paths
+            result = export.export_mechanism(doc, folder)
         except Exception as exc:  # noqa: BLE001
             QtGui.QApplication.restoreOverrideCursor()
             _show_error(self.NAME, task_panels.error_text(exc))
             return None
         QtGui.QApplication.restoreOverrideCursor()
+        paths = result.paths
+        warnings = "".join(f"\nWarning: {w}" for w in result.warnings)
         task_panels.show_info(self.NAME, f"Wrote {len(paths)} files into {folder}:\n"
-                              + "\n".join(os.path.basename(p) for p in paths))
+                              + "\n".join(os.path.basename(p) for p in paths) + warnings)
         return paths
 
 

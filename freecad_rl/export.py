@@ -6,11 +6,11 @@ table as CSV.  Meshes are checked to be closed and manifold; every file is writt
 atomically (kinematics.atomic_file)."""
 
 import csv
+import math
 import os
 
 import FreeCAD as App
 import Mesh
-import MeshPart
 
 from kinematics.atomic_file import write_atomically
 from kinematics.bodies import PHYSICAL_DEFAULTS
@@ -19,11 +19,8 @@ from .mechanism_document import BED_DEFAULTS, mechanism_parts
 from .printing import prepare_print
 
 __all__ = ["export_mechanism", "MechanismExport", "export_stl", "export_step",
-           "export_plates", "export_parts_list", "export_design_csv", "STL_LINEAR_DEFLECTION", "PLATE_FORMATS"]
+           "export_plates", "export_parts_list", "export_design_csv", "placed_mesh", "placed_shape", "PLATE_FORMATS"]
 
-#: Largest distance (mm) of the STL triangles from the exact surface.
-STL_LINEAR_DEFLECTION = 0.02
-STL_ANGULAR_DEFLECTION = 0.2  # radians
 #: File formats of the plates.
 PLATE_FORMATS = ("3mf", "stl")
 
@@ -37,32 +34,17 @@ def _prepare(folder):
     return folder
 
 
-def _mesh(shape, label):
-    mesh = MeshPart.meshFromShape(Shape=shape, LinearDeflection=STL_LINEAR_DEFLECTION,
-                                  AngularDeflection=STL_ANGULAR_DEFLECTION, Relative=False)
-    if not mesh.isSolid() or mesh.hasNonManifolds() or mesh.hasSelfIntersections():
-        raise ValueError(f"{label}: the STL mesh is not a closed manifold")
-    return mesh
-
-
-def _warn(job):
-    for text in job.warnings:
-        App.Console.PrintWarning(f"Rational Linkages: {text}\n")
-
-
 def export_stl(doc, folder, job=None):
     """Write <Label>.stl for every printed part in print orientation; returns the paths.
-    `job` a printing.PrintJob of the document (prepared if not given).  Parts that do not
-    fit the bed are written too, with a warning.  ValueError if a mesh is not a closed
+    `job` a printing.PrintJob of the document (prepared if not given; it warns in the report
+    view about parts that do not fit the bed).  Those parts are written too.  ValueError if a mesh is not a closed
     manifold."""
     folder = _prepare(folder)
     job = job or prepare_print(doc)
-    _warn(job)
     paths = []
     for part in job.parts:
-        mesh = _mesh(part.shape, part.label)
         paths.append(write_atomically(os.path.join(folder, f"{part.label}.stl"),
-                                      lambda tmp, m=mesh: m.write(tmp, "STL")))
+                                      lambda tmp, m=part.mesh: m.write(tmp, "STL")))
     return paths
 
 
@@ -91,24 +73,34 @@ def export_plates(doc, folder, file_format="3mf", job=None):
                          f"{file_format!r}")
     folder = _prepare(folder)
     job = job or prepare_print(doc)
-    _warn(job)
     paths = []
     for number, plate in enumerate(job.plates, start=1):
-        meshes = [_mesh(placed_shape(job, index, x, y, turned), job.parts[index].label)
-                  for index, x, y, turned in plate]
+        meshes = [placed_mesh(job, index, x, y, turned) for index, x, y, turned in plate]
         path = os.path.join(folder, f"plate_{number}.{file_format}")
         paths.append(write_atomically(path, lambda tmp, ms=meshes: _write_plate(ms, tmp,
                                                                                 file_format)))
     return paths
 
 
+def placed_mesh(job, index, x, y, turned):
+    """The mesh of job.parts[index] on its plate: turned by 90 degrees about z if `turned`,
+    its footprint's lower-left corner at (x, y)."""
+    mesh = job.parts[index].mesh.copy()
+    if turned:
+        mesh.rotate(0.0, 0.0, math.pi / 2)
+    box = mesh.BoundBox
+    mesh.translate(x - box.XMin, y - box.YMin, 0.0)
+    return mesh
+
+
 def placed_shape(job, index, x, y, turned):
-    """The shape of job.parts[index] on its plate: turned by 90 degrees about z if
-    `turned`, its footprint's lower-left corner at (x, y)."""
+    """The solid of job.parts[index] where placed_mesh puts its mesh."""
     shape = job.parts[index].shape.copy()
+    box = job.parts[index].mesh.copy()
     if turned:
         shape.rotate(App.Vector(0, 0, 0), App.Vector(0, 0, 1), 90)
-    box = shape.BoundBox
+        box.rotate(0.0, 0.0, math.pi / 2)
+    box = box.BoundBox
     shape.translate(App.Vector(x - box.XMin, y - box.YMin, 0))
     return shape
 

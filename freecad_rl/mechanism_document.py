@@ -25,7 +25,8 @@ import FreeCAD as App
 import Part
 
 from kinematics import RationalMechanism
-from kinematics.bodies import JOINT_STYLES, PHYSICAL_DEFAULTS, LinkDimensions
+from kinematics.bodies import (JOINT_STYLES, PHYSICAL_DEFAULTS, LinkDimensions, LinkLayout,
+                              PhysicalParameters, link_dimensions)
 from kinematics.physical import dh_frames
 
 from .proxies import FeatureProxy, IconViewProvider, proxy_type
@@ -342,29 +343,41 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=41.0, collision
                    margin=1.0, progress=None):
     """Build the parametric mechanism document (see module docstring); one undo step.
 
-    `scale` in mm per unit of the kinematics (None: the linkage about 150 mm across);
+    `scale` in mm per unit of the kinematics (None: the linkage about 150 mm across, less if
+    a part would not fit the default bed, BED_DEFAULTS, in any orientation);
     `joint_length` (mm) refits the joint segments of the physical model (None: keep them).
     collision_free=True first searches connection points and hub stacking so that every pair
     of printed parts keeps `margin` mm over the cycle (kinematics.collision_free; progress
     as there); with scale=None at about the smallest scale from the printable one up to
-    AUTOMATIC_SCALE_RANGE times it that works.  ValueError when none does.
+    AUTOMATIC_SCALE_RANGE times it (and no larger than the bed allows) that works.
+    ValueError when none does.
     Returns the Motion driver; its Links, the Design sheet and the Assembly are in the doc.
     """
     if not isinstance(mechanism, RationalMechanism):
         raise TypeError("make_mechanism needs a kinematics.RationalMechanism")
     automatic = scale is None
+    bed = min(value for _, value, _ in BED_DEFAULTS)
     if automatic:
         scale = printable_scale(mechanism)
+        if _largest_part(mechanism, scale, joint_length) > bed:
+            scale = _largest_fitting_scale(mechanism, joint_length, 0.0, scale, bed)
     design = mechanism.get_design(scale, joint_length)  # validates scale and joint_length
     if collision_free:
         from kinematics.collision_free import collision_free_design
+        upper = (_largest_fitting_scale(mechanism, joint_length, scale,
+                                        AUTOMATIC_SCALE_RANGE * scale, bed)
+                 if automatic else None)
         found = collision_free_design(
             mechanism, scale, margin=margin, joint_length=joint_length, progress=progress,
-            scale_range=(scale, AUTOMATIC_SCALE_RANGE * scale) if automatic else None)
+            scale_range=(scale, max(upper, scale)) if automatic else None)
         scale = found.scale
         mechanism = RationalMechanism.from_dict(mechanism.to_dict())  # the caller's stays
         mechanism.set_connection_points(found.connection_points / scale)
         design = mechanism.get_design(scale, None)
+        if automatic and _largest_part(mechanism, scale, None) > bed:
+            raise ValueError(f"the smallest collision-free scale ({scale:.4g} mm per unit) "
+                             f"gives parts longer than the {bed:g} mm bed: give a scale, or "
+                             "edit the design")
     doc = doc or App.ActiveDocument or App.newDocument("Mechanism")
     doc.openTransaction("Create mechanism")
     try:
@@ -409,6 +422,32 @@ def _bind_to_sheet(obj, sheet, i, n):
     to the Design cells."""
     for name, _, _, _, template in _LINK_PROPERTIES:
         obj.setExpression(name, f"{sheet.Name}.{template.format(i=i, p=(i - 1) % n, n=(i + 1) % n)}")
+
+
+def _largest_part(mechanism, scale, joint_length):
+    """Upper bound (mm) of the longest printed part at `scale` with default physical cells
+    (bodies.LinkLayout.diameter); 0 where those cells give no valid link (nothing to fit)."""
+    design = mechanism.get_design(scale, joint_length)
+    try:
+        dims = link_dimensions(design.dh, design.connection_points, PhysicalParameters())
+        return max(LinkLayout(d).diameter() for d in dims)
+    except ValueError:
+        return 0.0
+
+
+def _largest_fitting_scale(mechanism, joint_length, low, high, bed, steps=30):
+    """About the largest scale in [low, high] whose parts all fit a `bed` mm cube in any
+    orientation (bisection; the parts grow with the scale)."""
+    if _largest_part(mechanism, high, joint_length) <= bed:
+        return high
+    low = max(low, high * 1e-3)
+    for _ in range(steps):
+        middle = (low + high) / 2
+        if _largest_part(mechanism, middle, joint_length) <= bed:
+            low = middle
+        else:
+            high = middle
+    return low
 
 
 def _build(mechanism, doc, scale, design):

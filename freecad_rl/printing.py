@@ -20,14 +20,18 @@ from kinematics.bodies import LinkLayout, SCREWS
 from kinematics.print_layout import (MIN_BASE_AREA, STABILITY_MARGIN, bed_fit,
                                      choose_orientations, pack_plates)
 
-from .clearance_doc import printed_parts
+from .clearance_doc import physical_parts as _physical_parts, printed_parts
 from .mechanism_document import BED_DEFAULTS, PIN_TYPE, joint_pins, mechanism_parts
 from .proxies import proxy_type
 from .workflow import _quantity
 
-__all__ = ["PrintPart", "PrintJob", "prepare_print", "bed_size", "hardware_list",
-           "PLA_DENSITY"]
+__all__ = ["PrintPart", "PrintJob", "prepare_print", "bed_size", "hardware_list", "joint_axis",
+           "explode_pins", "assembly_instructions", "insertion_angles",
+           "print_mesh", "PLA_DENSITY", "STL_LINEAR_DEFLECTION"]
 
+#: Largest distance (mm) of the STL triangles from the exact surface.
+STL_LINEAR_DEFLECTION = 0.02
+STL_ANGULAR_DEFLECTION = 0.2  # radians
 #: Mesh accuracy (mm) of the orientation search (the exported STL is finer).
 ORIENTATION_DEFLECTION = 0.1
 #: How close (mm) to the mesh's lowest point a flat face counts as the base (the mesh's
@@ -102,16 +106,19 @@ def _base_check(shape, com):
 class PrintPart:
     """A printed part ready for the bed: label, source (the document object), shape (a copy
     in print orientation: on z = 0, turned about z to fit the bed, footprint centred on
-    x = y = 0), orientation (kinematics.print_layout.Orientation), base_area (mm^2, exact),
-    size (x, y, z mm), volume (mm^3), fits (the bed), vertical_bores, support_area (mm^2)."""
+    x = y = 0), mesh (its STL mesh, print_mesh), orientation
+    (kinematics.print_layout.Orientation), base_area (mm^2, exact), size (x, y, z mm, of the
+    mesh: OCC's BoundBox is loose), volume (mm^3), fits (the bed), vertical_bores,
+    support_area (mm^2)."""
 
-    def __init__(self, source, shape, orientation, base_area, fits):
+    def __init__(self, source, shape, mesh, orientation, base_area, fits):
         self.label = source.Label
         self.source = source
         self.shape = shape
+        self.mesh = mesh
         self.orientation = orientation
         self.base_area = float(base_area)
-        box = shape.BoundBox
+        box = mesh.BoundBox
         self.size = (box.XLength, box.YLength, box.ZLength)
         self.volume = float(shape.Volume)
         self.fits = bool(fits)
@@ -129,6 +136,16 @@ class PrintPart:
                 f"mm^2, {self.vertical_bores} vertical bore(s), support "
                 f"{self.support_area:.0f} mm^2, {self.mass:.1f} g PLA"
                 + ("" if self.fits else ", DOES NOT FIT THE BED"))
+
+
+def print_mesh(shape, label):
+    """The STL mesh of a shape (STL_LINEAR_DEFLECTION); ValueError naming `label` if it is
+    not a closed manifold."""
+    mesh = MeshPart.meshFromShape(Shape=shape, LinearDeflection=STL_LINEAR_DEFLECTION,
+                                  AngularDeflection=STL_ANGULAR_DEFLECTION, Relative=False)
+    if not mesh.isSolid() or mesh.hasNonManifolds() or mesh.hasSelfIntersections():
+        raise ValueError(f"{label}: the STL mesh is not a closed manifold")
+    return mesh
 
 
 def prepare_part(obj, bed):
@@ -172,16 +189,20 @@ def prepare_part(obj, bed):
     else:
         raise ValueError(f"{obj.Label}: no orientation stands stably on a flat base of "
                          f"{MIN_BASE_AREA:g} mm^2")
-    # mesh vertices are within the mesh accuracy of the surface: fit with that much less
-    footprint = (vertices @ rotation.T)[:, :2]
-    slack = 2 * ORIENTATION_DEFLECTION
+    mesh = print_mesh(shape, obj.Label)
+    # the mesh's vertices lie on the surface, its edges within STL_LINEAR_DEFLECTION of it
+    slack = 2 * STL_LINEAR_DEFLECTION
+    footprint = np.array([[p.x, p.y] for p in mesh.Topology[0]])
     fits, angle, _ = bed_fit(footprint, bed[0] - slack, bed[1] - slack)
-    if fits:
+    if fits and angle:
         shape.rotate(App.Vector(0, 0, 0), App.Vector(0, 0, 1), -math.degrees(angle))
-    fits = fits and shape.BoundBox.ZLength <= bed[2] + 1e-9
-    box = shape.BoundBox
-    shape.translate(App.Vector(-box.Center.x, -box.Center.y, 0))
-    return PrintPart(obj, shape, orientation, area, fits)
+        mesh.rotate(0.0, 0.0, -angle)
+    box = mesh.BoundBox
+    fits = fits and box.ZLength <= bed[2] - slack
+    centre = App.Vector(-(box.XMin + box.XMax) / 2, -(box.YMin + box.YMax) / 2, 0)
+    shape.translate(centre)
+    mesh.translate(centre.x, centre.y, 0.0)
+    return PrintPart(obj, shape, mesh, orientation, area, fits)
 
 
 def hardware_list(doc):
@@ -228,8 +249,9 @@ class PrintJob:
 
 
 def prepare_print(doc, progress=None):
-    """PrintJob of the document's printed parts.  progress(fraction, text) is called per
-    part (return False to stop: RuntimeError "cancelled")."""
+    """PrintJob of the document's printed parts; its warnings (parts that do not fit the bed)
+    also go to the report view.  progress(fraction, text) is called per part (return False
+    to stop: RuntimeError "cancelled")."""
     mechanism_parts(doc)
     doc.recompute()
     bed = bed_size(doc)
@@ -240,4 +262,110 @@ def prepare_print(doc, progress=None):
                                              f"orienting {obj.Label}") is False:
             raise RuntimeError("cancelled")
         parts.append(prepare_part(obj, bed))
-    return PrintJob(parts, bed, hardware_list(doc))
+    job = PrintJob(parts, bed, hardware_list(doc))
+    for text in job.warnings:
+        App.Console.PrintWarning(f"Rational Linkages: {text}\n")
+    return job
+
+
+def joint_axis(pin):
+    """(point, unit direction from the tip to the head) of a pin feature's joint axis in the
+    base frame, as it is placed now."""
+    point, direction = LinkLayout(pin.Proxy.dimensions(pin)).pin.axis()   # head -> tip
+    placement = pin.Placement
+    p = placement.multVec(App.Vector(*point))
+    d = placement.Rotation.multVec(App.Vector(*(-direction)))
+    return p, d
+
+
+def explode_pins(doc, gap=10.0):
+    """Pull every pin out of its joint along the axis, head first, by its own length plus
+    `gap` mm (an exploded view: the placements are set without a recompute; the next
+    recompute of the Motion driver puts the pins back).  Returns the moved pins."""
+    pins = joint_pins(doc)
+    for pin in pins:
+        _, direction = joint_axis(pin)
+        length = LinkLayout(pin.Proxy.dimensions(pin)).pin.capsule()
+        shift = float(np.linalg.norm(length[1] - length[0])) + gap
+        placement = App.Placement(pin.Placement)
+        placement.move(direction * shift)
+        pin.Placement = placement
+    return pins
+
+
+def assembly_instructions(doc):
+    """Assembly order as text lines: the joints along the chain, the loop closed last, each
+    with a driving angle at which its pin goes in straight (insertion_angles)."""
+    _, links, _ = mechanism_parts(doc)
+    pins = joint_pins(doc)
+    n = len(links)
+    style = pins[0].JointStyle if pins else "pin"
+    lines = [f"Assembly of {doc.Label} ({n} links, {n} joints)", ""]
+    if style == "pin":
+        lines.append("Print the links and pins (parts.txt).  Each joint j is the hub of "
+                     "Link(j-1) with the small pocket against the hub of Link(j) with the "
+                     "wide pocket; Pin j goes in tip first from the wide pocket, until "
+                     "its split tip snaps into the small pocket.")
+    else:
+        length = LinkLayout(pins[0].Proxy.dimensions(pins[0])).pin.length if pins else 0
+        lines.append(f"Print the links; get {n} {style} socket head cap screws (lengths in "
+                     f"parts.txt, e.g. {length:g} mm) and {n} {style} hex nuts.  Each joint j "
+                     f"is the hub of Link(j-1) with the hexagonal nut trap against the hub of "
+                     f"Link(j) with the counterbore; press the nut into the trap, push the "
+                     f"screw in from the counterbore, tighten until the joint turns freely "
+                     f"without axial play.")
+    lines.append("")
+    clear = insertion_angles(doc)
+    order = list(range(1, n)) + [0]
+    for k, j in enumerate(order, start=1):
+        first, second = links[(j - 1) % n].Label, links[j].Label
+        holder = pins[j].Label if pins else f"joint {j}"
+        text = (f"{k}. Joint {j}: {first} + {second}, "
+                + (f"push {holder} in from {second}'s side" if style == "pin"
+                   else f"screw through {second} into the nut in {first}"))
+        ways = clear.get(j, [])
+        text += (" (it goes in straight with the loop at home, 0 deg)." if 0.0 in ways else
+                 f" (it goes in straight with joint 0 at {ways[0]:g} deg)." if ways else
+                 " (no straight way in was found: tilt it in).")
+        if j == 0:
+            text += (f" Close the loop last: turn the chain until the hubs of {first} and "
+                     f"{second} line up (as in the renders), then put in the last "
+                     + ("pin." if style == "pin" else "screw."))
+        lines.append(text)
+    lines.append("")
+    lines.append(f"Then turn joint 0 (between {links[n - 1].Label} and {links[0].Label}): the "
+                 "whole loop moves with one degree of freedom.")
+    return lines
+
+
+#: Driving angles (degrees) at which insertion_angles tries each pin's way in.
+INSERTION_ANGLES = tuple(range(0, 360, 30))
+
+
+def insertion_angles(doc, angles=INSERTION_ANGLES):
+    """For every joint j, the driving angles (of `angles`, degrees) at which pin j can be
+    pushed straight in: the cylinder its head sweeps from outside down into its seat (head
+    radius, from the seat out by the pin's length plus 5 mm) meets no part but the pin.
+    Returns {j: [angles]}; the assembly is put back where it was."""
+    motion, _, _ = mechanism_parts(doc)
+    parts = [part for part, _ in _physical_parts(doc)]
+    pins = joint_pins(doc)
+    start_angle = float(motion.Angle)
+    clear = {pin.JointIndex: [] for pin in pins}
+    try:
+        for angle in angles:
+            motion.Angle = float(angle)
+            doc.recompute()
+            for pin in pins:
+                layout = LinkLayout(pin.Proxy.dimensions(pin)).pin
+                point, direction = joint_axis(pin)
+                start, end, _ = layout.capsule()
+                length = float(np.linalg.norm(end - start)) + 5.0
+                way = Part.makeCylinder(layout.head[2], length, point, direction)
+                if all(way.common(other.Shape).Volume < 1e-6 for other in parts
+                       if other is not pin):
+                    clear[pin.JointIndex].append(float(angle))
+    finally:
+        motion.Angle = start_angle
+        doc.recompute()
+    return clear

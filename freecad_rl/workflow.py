@@ -13,7 +13,6 @@ already open, e.g. one of a task panel).
 
 import json
 import math
-import os
 import re
 from fractions import Fraction
 

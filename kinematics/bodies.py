@@ -28,8 +28,10 @@ the axial gap: the joint holds.
 
 So link i has, at joint i, the hub with the head pocket, and at joint i+1 the hub with the
 tip (or nut) pocket; it carries the pin of joint i+1 (the part moves with the link).  An arm
-(a rod with rounded ends) joins the two hubs, with a sphere (knuckle) at each end, on the
-joint axis a knuckle radius under the pocket floor (or halfway along a short hub).  The
+(a rod with rounded ends) joins the two hubs, with a sphere (knuckle) at each end on the
+joint axis: at the hub's end face when the arm leaves sideways or inward, sunk into the hub
+when it leaves outward, as deep as it must to stay joined to the hub round the pocket's
+channel (_knuckle_depth; at most half the hub).  The
 pockets continue outward as channels along the axis as far as the link reaches, cutting
 through whatever of the arm is in the way, so that every pin goes in straight.
 
@@ -154,7 +156,7 @@ def screw_length(needed):
     ValueError when none is long enough."""
     k = bisect.bisect_left(SCREW_LENGTHS, needed - 1e-9)
     if k == len(SCREW_LENGTHS):
-        raise ValueError(f"no standard screw is {needed:.1f} mm long (longest "
+        raise ValueError(f"no standard screw is {needed:.4g} mm long (longest "
                          f"{SCREW_LENGTHS[-1]} mm): shorten the joint segments")
     return float(SCREW_LENGTHS[k])
 
@@ -333,6 +335,14 @@ class LinkLayout:
         return {"hub_own": self.hub_own, "hub_next": self.hub_next,
                 "arm": (self.arm[0], self.arm[1], self.knuckle_radius),
                 "pin": self.pin.capsule()}
+
+    def diameter(self):
+        """An upper bound (mm) of the largest distance between two points of the link or of
+        its pin: the largest over pairs of capsule ends of their distance plus both radii.
+        A part this long or shorter fits a box of that side in any orientation."""
+        caps = list(self.capsules().values())
+        ends = [(p, r) for start, end, r in caps for p in (start, end)]
+        return max(float(np.linalg.norm(p - q)) + r + s for p, r in ends for q, s in ends)
 
 
 def _knuckle_depth(arm, outward, channel_radius, arm_radius):

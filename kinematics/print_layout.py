@@ -109,6 +109,16 @@ def _fibonacci_sphere(n):
     return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
 
 
+def _flat_normals(vertices, triangles, min_base):
+    """Outward normals of the mesh's flat regions of at least min_base mm^2 (triangles whose
+    normals agree to 1e-6, summed): the faces a part can stand on as they are."""
+    _, area, normal = _triangle_geometry(vertices, triangles)
+    keys = np.round(normal, 6)
+    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+    totals = np.bincount(inverse.ravel(), weights=area, minlength=len(unique))
+    return [_unit(n) for n, total in zip(unique, totals) if total >= min_base]
+
+
 def _base(vertices, edges, d, depth):
     """Convex hull (ConvexHull in the plane of the flat, 2D points) of the section `depth`
     above the lowest point along down `d`, or None: the section's points are where mesh
@@ -132,8 +142,8 @@ def _base(vertices, edges, d, depth):
 
 def choose_orientations(vertices, triangles, center_of_mass, bore_axes=(),
                         min_base=MIN_BASE_AREA, samples=DIRECTION_SAMPLES):
-    """The ways to print a part, best first: the orientations (the bore axes both ways, and
-    `samples` directions spread over the sphere; each with the shallowest flat of
+    """The ways to print a part, best first: the orientations (the bore axes both ways, the
+    normals of the part's flat regions, and `samples` directions spread over the sphere; each with the shallowest flat of
     FLAT_DEPTHS that works) where the part stands on a base whose convex hull has at least
     `min_base` mm^2, with its centre of mass STABILITY_MARGIN inside; ordered by the most
     vertical bores, then the least support area, then the shallowest flat.  The hull is an
@@ -144,7 +154,14 @@ def choose_orientations(vertices, triangles, center_of_mass, bore_axes=(),
     edges = np.unique(np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
                                               triangles[:, [2, 0]]]), axis=1), axis=0)
     axes = [_unit(a) for a in bore_axes]
-    directions = [s * a for a in axes for s in (1.0, -1.0)] + list(_fibonacci_sphere(samples))
+    directions = ([s * a for a in axes for s in (1.0, -1.0)] + _flat_normals(vertices, triangles,
+                                                                            min_base)
+                  + list(_fibonacci_sphere(samples)))
+    unique = []
+    for d in directions:
+        if all(float(d @ e) < 1.0 - 1e-9 for e in unique):
+            unique.append(d)
+    directions = unique
     com = np.asarray(center_of_mass, dtype=float)
     cos_vertical = math.cos(math.radians(VERTICAL_TOLERANCE))
     found = []
@@ -223,19 +240,25 @@ def bed_fit(points_xy, bed_x, bed_y, step_deg=1.0):
 def pack_plates(sizes, bed_x, bed_y, gap=PLATE_GAP):
     """Lay rectangles (width, depth) (mm) out on plates of bed_x x bed_y without overlap,
     `gap` between them and to the edges (shelves, tallest first, each part turned by 90
-    degrees when that fits better).  Returns one list per plate of (index, x, y, turned),
-    x, y the lower-left corner; ValueError naming the index of a rectangle that fits no
-    plate."""
+    degrees when that fits better); a rectangle that fits the bed but not with the gaps gets
+    a plate of its own, centred.  Returns one list per plate of (index, x, y, turned), x, y
+    the lower-left corner; ValueError naming the index of a rectangle larger than the bed."""
     order = sorted(range(len(sizes)), key=lambda k: -min(sizes[k]))
     plates = []          # each: {"shelves": [[y, height, x_used]], "items": [...]}
     for k in order:
         w, h = sizes[k]
         options = [(w, h, False), (h, w, True)]
+        alone = [o for o in options if o[0] <= bed_x + 1e-9 and o[1] <= bed_y + 1e-9]
         options = [o for o in options if o[0] + 2 * gap <= bed_x + 1e-9
                    and o[1] + 2 * gap <= bed_y + 1e-9]
-        if not options:
+        if not alone:
             raise ValueError(f"part {k} ({w:.1f} x {h:.1f} mm) does not fit a "
                              f"{bed_x:g} x {bed_y:g} mm plate")
+        if not options:
+            ow, oh, turned = alone[0]
+            plates.append({"shelves": [[bed_y, 0.0, bed_x]],        # full: nothing else
+                           "items": [(k, (bed_x - ow) / 2, (bed_y - oh) / 2, turned)]})
+            continue
         # prefer the wide way (short shelves)
         options.sort(key=lambda o: o[1])
         placed = False

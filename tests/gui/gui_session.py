@@ -551,6 +551,34 @@ def sheet_cells(doc):
     return snapshot(doc)[doc.getObjectsByLabel("Design")[0].Name]["cells"]
 
 
+def type_and_press_enter(panel, spin_box, text):
+    """Type `text` into a spin box of an open panel and press Return and Enter, with the task
+    dialog's Close button made the default one (FreeCAD's task view clicks the default button
+    on Enter); returns how many default buttons there were."""
+    process_events(0.05)
+    defaults = []
+    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
+        for button in box.buttons():
+            if button.text().replace("&", "") == "Close":
+                button.setDefault(True)
+                defaults.append(button)
+    edit = spin_box.lineEdit()
+    edit.setFocus()
+    edit.selectAll()
+    edit.insert(text)
+    for key in (QtCore.Qt.Key_Return, QtCore.Qt.Key_Enter):
+        for kind in (QtCore.QEvent.KeyPress, QtCore.QEvent.KeyRelease):
+            if panel.closed:
+                break
+            QtGui.QApplication.sendEvent(edit, QtGui.QKeyEvent(kind, key,
+                                                               QtCore.Qt.NoModifier))
+    process_events(0.1)
+    if not panel.closed:
+        for button in defaults:
+            button.setDefault(False)
+    return len(defaults)
+
+
 def collision_free_command(checks):
     """Make collision-free on the paper's Bennett (Eq. 2) at 200 mm per unit."""
     commands = state["commands"]
@@ -575,28 +603,7 @@ def collision_free_command(checks):
     checks["margin_default"] = panel.margin.value()
     # Enter in the margin box takes the value, the panel stays open -- even when the task
     # dialog's button is the default one (FreeCAD's task view then clicks it on Enter)
-    process_events(0.05)
-    defaults = []
-    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
-        for button in box.buttons():
-            if button.text().replace("&", "") == "Close":
-                button.setDefault(True)
-                defaults.append(button)
-    checks["enter_default_buttons"] = len(defaults)
-    edit = panel.margin.lineEdit()
-    edit.setFocus()
-    edit.selectAll()
-    edit.insert("1.5")
-    for key in (QtCore.Qt.Key_Return, QtCore.Qt.Key_Enter):
-        for kind in (QtCore.QEvent.KeyPress, QtCore.QEvent.KeyRelease):
-            if panel.closed:
-                break
-            QtGui.QApplication.sendEvent(edit, QtGui.QKeyEvent(kind, key,
-                                                               QtCore.Qt.NoModifier))
-    process_events(0.1)
-    if not panel.closed:
-        for button in defaults:
-            button.setDefault(False)
+    checks["enter_default_buttons"] = type_and_press_enter(panel, panel.margin, "1.5")
     checks["enter_keeps_open"] = not panel.closed and bool(Gui.Control.activeDialog()) \
         and task_panels_active() is panel
     checks["enter_takes_value"] = panel.margin.value()
@@ -769,6 +776,211 @@ def export_command(checks):
     checks["document_valid"] = all(o.isValid() for o in doc.Objects)
 
 
+def _part_rows(panel):
+    return [[panel.parts.topLevelItem(k).text(c) for c in range(5)]
+            for k in range(panel.parts.topLevelItemCount())]
+
+
+def _expected_part_rows(result):
+    """The summary rows export_panel expects for a MechanismExport (as in task_panels)."""
+    job = result.job
+    rows = []
+    for k, part in enumerate(job.parts):
+        x, y, z = part.size
+        plate = job.plate_of(k)
+        rows.append([part.label, f"{x:.1f} \N{MULTIPLICATION SIGN} {y:.1f} "
+                     f"\N{MULTIPLICATION SIGN} {z:.1f}",
+                     f"{part.support_area:.0f}", str(part.vertical_bores),
+                     str(plate) if plate else "none (too large)"])
+    return rows
+
+
+def export_panel(checks):
+    """The Export for printing panel on the paper's Bennett (Eq. 2) at 200 mm per unit:
+    joint style and bed cells (one undo step each), Enter in a bed box, an export with plates,
+    a folder that cannot be made, Cancel mid-way, screws with a small bed."""
+    import csv
+    import zipfile
+    from freecad_rl import mechanism_document, printing, task_panels, workflow
+    commands = state["commands"]
+    cmd = commands.COMMANDS["RL_Export"]
+    doc = new_document("ExportDoc")
+    workflow.make_mechanism_from_polynomials(BENNETT, doc, scale=200.0)
+    sheet = doc.getObjectsByLabel("Design")[0]
+    pins = mechanism_document.joint_pins(doc)
+    links = mechanism_document.mechanism_parts(doc)[1]
+    cells_before = sheet_cells(doc)
+    icon = pins[0].ViewObject.Proxy.getIcon()
+    checks["pin_icon"] = [os.path.basename(icon), os.path.exists(icon),
+                          not QtGui.QIcon(icon).pixmap(16, 16).isNull()]
+    checks["active_with_mechanism"] = bool(cmd.IsActive())
+    undo = doc.UndoCount
+    n_msgs = len(messages)
+    panel = cmd.Activated()
+    checks["opened"] = type(panel).__name__
+    checks["dialog_open"] = bool(Gui.Control.activeDialog())
+    checks["is_active_while_open"] = active_states()
+    checks["style_items"] = [panel.style.itemData(k) for k in range(panel.style.count())]
+    checks["style_tooltips"] = [panel.style.itemData(k, QtCore.Qt.ToolTipRole) or ""
+                                for k in range(panel.style.count())]
+    checks["style_default"] = panel.style.currentData()
+    checks["bed_default"] = list(panel.bed_values())
+    checks["plates_default"] = panel.plates.isChecked()
+    checks["formats"] = [panel.plate_format.itemText(k)
+                         for k in range(panel.plate_format.count())]
+    checks["folder_default"] = panel.folder.text()
+    checks["document_label"] = [doc.Name, doc.Label]
+    checks["folder_expected"] = os.path.join(os.path.expanduser("~"), f"{doc.Label}_print")
+    checks["browse_button"] = panel.browse_button.text()
+    # joint style M3, as if chosen in the box: the cell, the pins rebuilt as screws
+    volumes = [p.Shape.Volume for p in pins]
+    panel.style.setCurrentIndex(panel.style.findData("M3"))
+    checks["m3_cell"] = sheet.get("joint_style")
+    checks["m3_pin_styles"] = [p.JointStyle for p in pins]
+    checks["m3_pins_valid"] = all(p.isValid() and not p.Shape.isNull() for p in pins)
+    checks["m3_links_valid"] = all(o.isValid() for o in links)
+    checks["m3_pins_rebuilt"] = all(abs(p.Shape.Volume - v) > 1.0
+                                    for p, v in zip(pins, volumes))
+    checks["m3_status"] = panel.status_text()
+    checks["m3_invalid_parts"] = panel.invalid_parts()
+    checks["m3_undo_steps"] = doc.UndoCount - undo
+    checks["m3_undo_names"] = list(doc.UndoNames[:doc.UndoCount - undo])
+    panel.style.setCurrentIndex(panel.style.findData("pin"))
+    checks["pin_cell"] = sheet.get("joint_style")
+    checks["pin_pins_valid"] = all(p.isValid() and not p.Shape.isNull() for p in pins)
+    checks["pin_volumes_back"] = all(abs(p.Shape.Volume - v) < 1e-6
+                                     for p, v in zip(pins, volumes))
+    checks["pin_undo_steps"] = doc.UndoCount - undo
+    # Enter in a bed box takes the value (one undo step) and does not close the panel
+    checks["enter_default_buttons"] = type_and_press_enter(panel, panel.bed_x, "230")
+    checks["enter_keeps_open"] = not panel.closed and bool(Gui.Control.activeDialog()) \
+        and task_panels.active_panel() is panel
+    checks["enter_takes_value"] = panel.bed_x.value()
+    checks["enter_cell"] = sheet.getContents(sheet.getCellFromAlias("bed_x"))
+    checks["enter_bed_size"] = list(printing.bed_size(doc))
+    checks["enter_undo_steps"] = doc.UndoCount - undo
+    checks["enter_undo_name"] = doc.UndoNames[0] if doc.UndoCount else ""
+    panel.bed_x.setValue(220.0)
+    checks["bed_back"] = list(printing.bed_size(doc))
+    checks["bed_undo_steps"] = doc.UndoCount - undo
+    undo_settings = doc.UndoCount
+    # export with plates (3MF)
+    folder = os.path.join(OUT, "export_panel")
+    panel.folder.setText(folder)
+    panel.plates.setChecked(True)
+    panel.plate_format.setCurrentIndex(panel.plate_format.findData("3mf"))
+    values = []
+    panel.progress.valueChanged.connect(values.append)
+    t0 = time.perf_counter()
+    result = panel.run()
+    results["timings"]["export_panel_s"] = round(time.perf_counter() - t0, 3)
+    panel.progress.valueChanged.disconnect(values.append)
+    checks["result"] = type(result).__name__
+    checks["paths"] = sorted(os.path.basename(p) for p in result.paths) if result else []
+    checks["files"] = sorted(os.listdir(folder)) if os.path.isdir(folder) else []
+    checks["all_nonempty"] = bool(result) and all(os.path.getsize(p) > 0 for p in result.paths)
+    checks["plate_is_3mf"] = zipfile.is_zipfile(os.path.join(folder, "plate_1.3mf")) \
+        if os.path.exists(os.path.join(folder, "plate_1.3mf")) else False
+    with open(os.path.join(folder, "parts.csv"), encoding="utf-8") as fh:
+        checks["parts_csv"] = [row[:4] for row in csv.reader(fh)]
+    with open(os.path.join(folder, "design.csv"), encoding="utf-8") as fh:
+        design = {row[0]: row[1] for row in csv.reader(fh) if len(row) >= 2}
+    checks["design_joint_style"] = design.get("joint_style")
+    checks["design_bed_x"] = design.get("bed_x")
+    checks["progress_calls"] = panel.progress_calls
+    checks["progress_bar"] = [panel.progress.value(), panel.progress.maximum()]
+    checks["progress_values"] = values
+    checks["step_label"] = panel.step_label.text()
+    checks["status"] = panel.status_text()
+    checks["warnings"] = list(result.warnings) if result else None
+    checks["plates"] = len(result.job.plates) if result else None
+    checks["part_rows"] = _part_rows(panel)
+    checks["part_rows_expected"] = _expected_part_rows(result) if result else None
+    checks["hardware_lines"] = panel.hardware_lines()
+    checks["hardware_visible"] = panel.hardware.isVisible()
+    checks["export_undo_steps"] = doc.UndoCount - undo_settings
+    checks["document_valid"] = all(o.isValid() for o in doc.Objects)
+    checks["still_open"] = not panel.closed and bool(Gui.Control.activeDialog())
+    checks["messages"] = messages[n_msgs:]
+    Gui.ActiveDocument.ActiveView.viewIsometric()
+    Gui.SendMsgToActiveView("ViewFit")
+    window_shot("export_panel.png")
+    # a folder that cannot be made: said in the status, no traceback, the panel stays
+    blocker = os.path.join(OUT, "not_a_folder")
+    with open(blocker, "w") as fh:
+        fh.write("a file")
+    panel.folder.setText(os.path.join(blocker, "print"))
+    checks["error_result"] = panel.run()
+    checks["error_status"] = panel.status_text()
+    checks["error_still_open"] = not panel.closed and not panel.running
+    checks["error_messages"] = messages[n_msgs:]
+    # Cancel mid-way (the third progress call presses the Cancel button)
+    folder = os.path.join(OUT, "export_cancel")
+    panel.folder.setText(folder)
+    seen = {}
+    timer = QtCore.QTimer()
+    timer.setInterval(0)
+
+    def press_cancel():
+        if panel.progress_calls >= 3 and not seen:
+            seen["running"] = panel.running
+            seen["progress_calls"] = panel.progress_calls
+            seen["progress"] = panel.progress.value()
+            seen["cancel_enabled"] = panel.cancel_button.isEnabled()
+            seen["export_enabled"] = panel.export_button.isEnabled()
+            panel.cancel_button.click()
+            seen["reject"] = panel.reject()  # the task dialog's Close: cancels, stays open
+            timer.stop()
+    timer.timeout.connect(press_cancel)
+    timer.start()
+    try:
+        checks["cancel_result"] = panel.run()
+    finally:
+        timer.stop()
+    checks["cancel_seen"] = seen
+    checks["cancel_progress_calls"] = panel.progress_calls
+    checks["cancel_status"] = panel.status_text()
+    checks["cancel_step_label"] = panel.step_label.text()
+    checks["cancel_still_open"] = not panel.closed and bool(Gui.Control.activeDialog())
+    checks["cancel_not_running"] = not panel.running and panel.export_button.isEnabled() \
+        and not panel.cancel_button.isEnabled()
+    checks["cancel_files"] = sorted(os.listdir(folder)) if os.path.isdir(folder) else []
+    checks["cancel_messages"] = messages[n_msgs:]
+    checks["cancel_undo_steps"] = doc.UndoCount - undo_settings
+    # screws and a low bed: the hardware list, parts that do not fit, plates as STL
+    panel.set_joint_style("M4")
+    panel.bed_z.setValue(60.0)
+    panel.plate_format.setCurrentIndex(panel.plate_format.findData("stl"))
+    folder = os.path.join(OUT, "export_screws")
+    panel.folder.setText(folder)
+    result = panel.run()
+    checks["screws_result"] = type(result).__name__
+    checks["screws_files"] = sorted(os.listdir(folder)) if os.path.isdir(folder) else []
+    checks["screws_warnings"] = list(result.warnings) if result else None
+    checks["screws_status"] = panel.status_text()
+    checks["screws_status_colored"] = task_panels.WARNING_COLOR in panel.status.text()
+    checks["screws_part_rows"] = _part_rows(panel)
+    checks["screws_part_rows_expected"] = _expected_part_rows(result) if result else None
+    checks["screws_hardware"] = [list(h) for h in result.job.hardware] if result else None
+    checks["screws_hardware_lines"] = panel.hardware_lines()
+    checks["screws_hardware_visible"] = panel.hardware.isVisible()
+    window_shot("export_panel_screws.png")
+    checks["screws_undo_steps"] = doc.UndoCount - undo
+    checks["undo_names"] = list(doc.UndoNames[:doc.UndoCount - undo])
+    # close; undoing every step puts the cells back
+    checks["close"] = panel.reject()
+    checks["closed"] = panel.closed and not Gui.Control.activeDialog()
+    for _ in range(doc.UndoCount - undo):
+        doc.undo()
+    doc.recompute()
+    checks["undo_restores_cells"] = sheet_cells(doc) == cells_before
+    checks["after_undo_valid"] = all(o.isValid() for o in doc.Objects)
+    checks["after_undo_pin_styles"] = [p.JointStyle for p in pins]
+    App.closeDocument(doc.Name)
+    App.setActiveDocument(state["doc"].Name)
+    Gui.ActiveDocument = Gui.getDocument(state["doc"].Name)
+
+
 def run_command(checks):
     """The commands as FreeCAD invokes them (toolbar, menu): Gui.runCommand, no arguments."""
     from freecad_rl import task_panels
@@ -799,7 +1011,7 @@ def run_command(checks):
     checks["polynomial_accept"] = panel.accept()
     checks["polynomial_undo_steps"] = other.UndoCount
     for name in ("RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
-                 "RL_NewFromPoses"):
+                 "RL_NewFromPoses", "RL_Export"):
         Gui.runCommand(name, 0)
         process_events(0.05)
         panel = task_panels.active_panel()
@@ -821,7 +1033,7 @@ def final_states(checks):
 
 STEPS = [activate, inactive_without_document, open_and_save, polynomial_panel, poses_panel,
          animate_panel, collision_panel, collision_free_command, physical_model_panel,
-         export_command, run_command, final_states]
+         export_command, export_panel, run_command, final_states]
 
 
 def run():

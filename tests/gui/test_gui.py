@@ -50,13 +50,23 @@ def gui_run(tmp_path_factory):
 
 STEPS = ["activate", "inactive_without_document", "open_and_save", "polynomial_panel",
          "poses_panel", "animate_panel", "collision_panel", "collision_free_command",
-         "physical_model_panel", "export_command", "run_command", "final_states", "done"]
+         "physical_model_panel", "export_command", "export_panel", "run_command",
+         "final_states", "done"]
 COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "RL_NewFromPolynomial", "RL_NewFromPoses",
             "RL_Animate", "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
             "RL_Export"]
 PANEL_COMMANDS = ["RL_NewFromPolynomial", "RL_NewFromPoses", "RL_Animate",
                   "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
                   "RL_Export"]
+
+
+BENNETT_PARTS = [f"Link{i}" for i in range(4)] + [f"Pin{j}" for j in range(4)]
+# every pair of printed parts but a pin and the link that carries it (pin j: link j-1)
+BENNETT_PAIRS = sorted((a, b) for a in BENNETT_PARTS for b in BENNETT_PARTS if a < b
+                       and (a, b) not in {tuple(sorted((f"Link{(j - 1) % 4}", f"Pin{j}")))
+                                          for j in range(4)})
+PRINT_FILES = sorted([f"{part}.{ext}" for part in BENNETT_PARTS for ext in ("stl", "step")]
+                     + ["plate_1.3mf", "parts.csv", "parts.txt", "design.csv"])
 
 
 def checks(run, step):
@@ -207,10 +217,10 @@ def assert_clearance_shown(c, prefix, collision_free):
     gui_session.py)."""
     p = prefix
     assert c[p + "clearance_shown"] is True
-    # the four links of the Bennett: 6 pairs, one row each, as the report says
-    assert c[p + "pairs"] == 6 and c[p + "pair_rows"] == 6 and c[p + "rows_match"] is True
-    assert all(len(parts) == 2 and all(x.startswith("Link") for x in parts)
-               for parts in c[p + "pair_parts"])
+    # the four links and four pins of the Bennett: one row per pair, as the report says
+    assert c[p + "pairs"] == len(BENNETT_PAIRS) and c[p + "pair_rows"] == len(BENNETT_PAIRS)
+    assert c[p + "rows_match"] is True
+    assert sorted(tuple(sorted(parts)) for parts in c[p + "pair_parts"]) == BENNETT_PAIRS
     assert "certified lower bound" in c[p + "clearance_status"]
     assert c[p + "lower_bound"] <= c[p + "min_clearance"] + 1e-9
     assert c[p + "collision_free"] is collision_free
@@ -266,7 +276,8 @@ def test_make_collision_free_command(gui_run):
     assert c["design_lower_bound"] >= 1.0
     assert abs(c["panel_lower_bound"] - c["report_lower_bound"]) < 1e-9
     assert c["status"].startswith("New design: ") and "collision-free" in c["status"]
-    assert c["pairs"] == 6 and c["pair_rows"] == 6 and c["pair_rows_match"] is True
+    assert c["pairs"] == len(BENNETT_PAIRS) and c["pair_rows"] == len(BENNETT_PAIRS)
+    assert c["pair_rows_match"] is True
     assert c["undo_steps"] == 1 and c["undo_names"] == ["Make collision-free"]
     assert c["changed_cells"] and c["document_valid"] is True
     assert c["close"] is True and c["closed"] is True and c["close_keeps_design"] is True
@@ -301,12 +312,117 @@ def test_physical_model_panel(gui_run):
 
 
 def test_export_command(gui_run):
+    """Activated(folder), as macros call it: exports at once (no panel), returns the paths."""
     c = checks(gui_run, "export_command")
-    assert c["files"] == sorted([f"Link{i}.{ext}" for i in range(4) for ext in ("stl", "step")]
-                                + ["design.csv"])
+    assert c["files"] == PRINT_FILES
     assert c["all_exist"] is True and c["reported"] is True
-    assert "design.csv" in c["report"]
+    assert "design.csv" in c["report"] and "plate_1.3mf" in c["report"]
     assert c["document_valid"] is True
+
+
+def test_export_panel_settings(gui_run):
+    c = checks(gui_run, "export_panel")
+    assert c["pin_icon"] == ["Pin.svg", True, True]  # the pins' icon in the tree
+    assert c["active_with_mechanism"] is True
+    assert c["opened"] == "ExportPanel" and c["dialog_open"] is True
+    assert all(not c["is_active_while_open"][n] for n in PANEL_COMMANDS)
+    assert c["style_items"] == ["pin", "M3", "M4"] and c["style_default"] == "pin"
+    assert all(c["style_tooltips"]) and "snap" in c["style_tooltips"][0]
+    assert all("screw" in tip and "nut" in tip for tip in c["style_tooltips"][1:])
+    assert c["bed_default"] == [220.0, 220.0, 250.0] and c["plates_default"] is True
+    assert c["formats"] == ["3MF", "STL"]
+    assert c["folder_default"] == c["folder_expected"]
+    assert c["browse_button"].startswith("Browse")
+    # joint style M3 from the box: the cell, every pin rebuilt (valid), one undo step
+    assert c["m3_cell"] == "M3" and c["m3_pin_styles"] == ["M3"] * 4
+    assert c["m3_pins_valid"] is True and c["m3_links_valid"] is True
+    assert c["m3_pins_rebuilt"] is True and c["m3_invalid_parts"] == []
+    assert "M3" in c["m3_status"]
+    assert c["m3_undo_steps"] == 1 and c["m3_undo_names"] == ["Set joint style"]
+    assert c["pin_cell"] == "pin" and c["pin_pins_valid"] is True
+    assert c["pin_volumes_back"] is True and c["pin_undo_steps"] == 2
+    # Enter in a bed box: the value goes into the cell, the panel stays open
+    assert c["enter_default_buttons"] >= 1
+    assert c["enter_keeps_open"] is True and c["enter_takes_value"] == 230.0
+    assert c["enter_cell"].replace(" ", "") == "=230mm"
+    assert c["enter_bed_size"] == [230.0, 220.0, 250.0]
+    assert c["enter_undo_steps"] == 3 and c["enter_undo_name"] == "Set bed size"
+    assert c["bed_back"] == [220.0, 220.0, 250.0] and c["bed_undo_steps"] == 4
+
+
+def test_export_panel_writes_the_print_files(gui_run):
+    c = checks(gui_run, "export_panel")
+    assert c["result"] == "MechanismExport"
+    assert c["paths"] == PRINT_FILES and c["files"] == PRINT_FILES
+    assert c["all_nonempty"] is True and c["plate_is_3mf"] is True
+    assert c["parts_csv"][0] == ["part", "kind", "count", "plate"]
+    assert [row[0] for row in c["parts_csv"][1:]] == BENNETT_PARTS
+    assert all(row[3] == "1" for row in c["parts_csv"][1:])
+    assert c["design_joint_style"] == "pin" and float(c["design_bed_x"]) == 220.0
+    # the progress bar went up to 100 %
+    assert c["progress_bar"] == [1000, 1000] and c["progress_calls"] > 8
+    assert c["progress_values"][-1] == 1000
+    assert c["progress_values"] == sorted(c["progress_values"])
+    assert c["step_label"].startswith("Done in")
+    # the status: files, plates; the summary: one row per printed part
+    assert "Wrote 20 files into the folder export_panel:" in c["status"]
+    assert "plate_1.3mf: 8 part(s)" in c["status"]
+    assert "parts.csv" in c["status"] and "design.csv" in c["status"]
+    assert c["warnings"] == [] and c["plates"] == 1
+    assert c["part_rows"] == c["part_rows_expected"]
+    assert [row[0] for row in c["part_rows"]] == BENNETT_PARTS
+    assert all(row[4] == "1" for row in c["part_rows"])
+    assert c["hardware_lines"] == [] and c["hardware_visible"] is False
+    # exporting does not change the document; no message boxes, the panel stays open
+    assert c["export_undo_steps"] == 0 and c["document_valid"] is True
+    assert c["messages"] == [] and c["still_open"] is True
+
+
+def test_export_panel_errors_and_cancel(gui_run):
+    c = checks(gui_run, "export_panel")
+    # a folder that cannot be made: the message in the status, no traceback, no box
+    assert c["error_result"] is None and c["error_still_open"] is True
+    assert "cannot create the folder" in c["error_status"]
+    assert "Traceback" not in c["error_status"] and c["error_messages"] == []
+    # Cancel mid-way: stopped, "cancelled", the panel stays open, nothing else changes
+    seen = c["cancel_seen"]
+    assert seen["running"] is True and seen["progress_calls"] == 3
+    assert 0 < seen["progress"] < 1000
+    assert seen["cancel_enabled"] is True and seen["export_enabled"] is False
+    assert seen["reject"] is False
+    assert c["cancel_result"] is None and c["cancel_progress_calls"] == 3
+    assert "cancelled" in c["cancel_status"] and c["cancel_step_label"] == "Cancelled"
+    assert c["cancel_still_open"] is True and c["cancel_not_running"] is True
+    assert "design.csv" not in c["cancel_files"]
+    assert c["cancel_messages"] == [] and c["cancel_undo_steps"] == 0
+
+
+def test_export_panel_screws_and_a_small_bed(gui_run):
+    c = checks(gui_run, "export_panel")
+    assert c["screws_result"] == "MechanismExport"
+    # the hardware of M4 joints: a screw and a nut per joint, listed in the panel
+    hardware = c["screws_hardware"]
+    assert sorted(count for _, count in hardware) == [4, 4]
+    assert any("ISO 4762 M4" in text for text, _ in hardware)
+    assert any("ISO 4032 M4" in text for text, _ in hardware)
+    assert c["screws_hardware_lines"] == [f"{count} \N{MULTIPLICATION SIGN} {text}"
+                                          for text, count in hardware]
+    assert c["screws_hardware_visible"] is True
+    # a 60 mm high bed: the tall links do not fit, said in the warning colour
+    warnings = c["screws_warnings"]
+    assert warnings and all("does not fit" in w for w in warnings)
+    assert all(w in c["screws_status"] for w in warnings) and c["screws_status_colored"]
+    assert c["screws_part_rows"] == c["screws_part_rows_expected"]
+    too_large = [row[0] for row in c["screws_part_rows"] if row[4] == "none (too large)"]
+    assert len(too_large) == len(warnings)
+    assert all(any(w.startswith(label + " ") for w in warnings) for label in too_large)
+    assert "plate_1.stl" in c["screws_files"] and "plate_1.3mf" not in c["screws_files"]
+    # every change a step of its own; closing and undoing them puts the cells back
+    assert c["undo_names"] == ["Set bed size", "Set joint style", "Set bed size",
+                               "Set bed size", "Set joint style", "Set joint style"]
+    assert c["close"] is True and c["closed"] is True
+    assert c["undo_restores_cells"] is True and c["after_undo_valid"] is True
+    assert c["after_undo_pin_styles"] == ["pin"] * 4
 
 
 def test_commands_run_from_the_command_manager(gui_run):
@@ -321,6 +437,7 @@ def test_commands_run_from_the_command_manager(gui_run):
     assert c["RL_MakeCollisionFree_opened"] == "CollisionFreePanel"
     assert c["RL_EditPhysicalModel_opened"] == "PhysicalModelPanel"
     assert c["RL_NewFromPoses_opened"] == "PosesPanel"
+    assert c["RL_Export_opened"] == "ExportPanel"
     assert c["other_undo_steps_after_cancels"] == 1
 
 
@@ -330,7 +447,8 @@ def test_screenshots_are_not_blank(gui_run):
     assert names == sorted(["mechanism_3d.png", "polynomial_panel.png", "poses_panel.png",
                             "animate_panel.png", "collision_panel.png",
                             "collision_free_panel.png", "clearance_panel.png",
-                            "physical_panel.png"])
+                            "physical_panel.png", "export_panel.png",
+                            "export_panel_screws.png"])
     for path, stats in shots.items():
         width, height, pixels = read_png(path)
         assert (width, height) == (stats["width"], stats["height"])
