@@ -126,8 +126,9 @@ def solid_sweep(doc, step=2.0, near=5.0, extra_angles=()):
     at extra_angles (a sampled cross-check of clearance_report, which is certified): common
     volume of every pair of solid parts (links and pins), distToShape of the pairs that share
     no joint.  Pairs whose bounding boxes stay `near` mm apart are skipped (they neither
-    overlap nor come closer).  The assembly is put back where it was.  Returns a
-    SolidSweep."""
+    overlap nor come closer), and so are, after the first angle, pairs that move as one (a
+    pin and the link that carries it: what they share cannot change).  The assembly is put
+    back where it was.  Returns a SolidSweep."""
     motion, _, _ = mechanism_parts(doc)
     parts, joints = zip(*physical_parts(doc))
     if not (isinstance(step, (int, float)) and math.isfinite(step) and 0 < step <= 360):
@@ -143,6 +144,8 @@ def solid_sweep(doc, step=2.0, near=5.0, extra_angles=()):
             result.angles.append(angle)
             shapes = [p.Shape for p in parts]
             for i, j in itertools.combinations(range(n), 2):
+                if result.angles[1:] and parts[i].LinkIndex == parts[j].LinkIndex:
+                    continue
                 grown = App.BoundBox(shapes[i].BoundBox)
                 grown.enlarge(near)
                 if not grown.intersect(shapes[j].BoundBox):

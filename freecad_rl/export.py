@@ -13,7 +13,7 @@ import FreeCAD as App
 import Mesh
 
 from kinematics.atomic_file import write_atomically
-from kinematics.bodies import PHYSICAL_DEFAULTS
+from kinematics.bodies import PHYSICAL_DEFAULTS, LinkLayout
 
 from .mechanism_document import BED_DEFAULTS, mechanism_parts
 from .printing import prepare_print
@@ -106,19 +106,12 @@ def placed_shape(job, index, x, y, turned):
 
 
 def _write_plate(meshes, path, file_format):
+    """One mesh of all the plate's parts (no temporary document: in the GUI one would take
+    over the active view)."""
     combined = Mesh.Mesh()
     for mesh in meshes:
         combined.addMesh(mesh)
-    if file_format == "stl":
-        combined.write(path, "STL")
-        return
-    tmp_doc = App.newDocument("RationalLinkagesPlate", "Plate", True)   # hidden
-    try:
-        feature = tmp_doc.addObject("Mesh::Feature", "Plate")
-        feature.Mesh = combined
-        Mesh.export([feature], path)        # the format follows the extension
-    finally:
-        App.closeDocument(tmp_doc.Name)
+    combined.write(path, file_format.upper())
 
 
 PARTS_LIST_COLUMNS = ("part", "kind", "count", "plate", "size_x_mm", "size_y_mm",
@@ -153,6 +146,11 @@ def export_parts_list(doc, folder, job=None):
     lines = [f"Parts list of {doc.Label} (bed {bed} mm, {len(job.plates)} plate(s))", ""]
     lines += [part.text() + (f", plate {job.plate_of(k)}" if job.plate_of(k) else "")
               for k, part in enumerate(job.parts)]
+    lying = [p for p in job.parts if p.label.startswith("Link") and p.vertical_bores < 2]
+    if lying:
+        bore = 2 * LinkLayout(lying[0].source.Proxy.dimensions(lying[0].source)).bores[0][2]
+        lines += ["", f"Bores that print lying ({', '.join(p.label for p in lying)}) come out "
+                  f"slightly oval: run a {bore:g} mm drill through them by hand."]
     if job.hardware:
         lines += ["", "Hardware:"] + [f"  {count} x {text}" for text, count in job.hardware]
     if job.warnings:

@@ -18,7 +18,7 @@ from scipy.spatial import ConvexHull
 
 from kinematics.bodies import LinkLayout, SCREWS
 from kinematics.print_layout import (MIN_BASE_AREA, STABILITY_MARGIN, bed_fit,
-                                     choose_orientations, pack_plates)
+                                     choose_orientations, pack_plates, smallest_footprint)
 
 from .clearance_doc import physical_parts as _physical_parts, printed_parts
 from .mechanism_document import BED_DEFAULTS, PIN_TYPE, joint_pins, mechanism_parts
@@ -194,6 +194,9 @@ def prepare_part(obj, bed):
     slack = 2 * STL_LINEAR_DEFLECTION
     footprint = np.array([[p.x, p.y] for p in mesh.Topology[0]])
     fits, angle, _ = bed_fit(footprint, bed[0] - slack, bed[1] - slack)
+    smallest = smallest_footprint(footprint, bed[0] - slack, bed[1] - slack) if fits else None
+    if smallest is not None:
+        angle = smallest[0]       # the turn that takes least room on a plate
     if fits and angle:
         shape.rotate(App.Vector(0, 0, 0), App.Vector(0, 0, 1), -math.degrees(angle))
         mesh.rotate(0.0, 0.0, -angle)

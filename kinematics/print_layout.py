@@ -17,7 +17,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 __all__ = ["Orientation", "choose_orientations", "rotation_down", "support_area",
-           "bed_fit", "pack_plates", "OVERHANG_ANGLE", "MIN_BASE_AREA", "FLAT_DEPTHS",
+           "bed_fit", "smallest_footprint", "pack_plates", "OVERHANG_ANGLE", "MIN_BASE_AREA", "FLAT_DEPTHS",
            "STABILITY_MARGIN", "PLATE_GAP"]
 
 #: Overhang (degrees from the horizontal) above which a surface needs support.
@@ -235,6 +235,27 @@ def bed_fit(points_xy, bed_x, bed_y, step_deg=1.0):
             return True, float(mid), size
         stack += [(lo, mid, e0, em), (mid, hi, em, e1)]
     return False, None, smallest
+
+
+def smallest_footprint(points_xy, bed_x, bed_y):
+    """The angle a (radians, as bed_fit's: the box is measured along (cos a, sin a)) that
+    gives a footprint (points (P, 2), mm) the bounding box of least area that still fits a
+    bed_x x bed_y bed, and that box's (width, depth); None if no box with a side on the
+    convex hull fits (the least-area box has a side on the hull).  For laying parts out on
+    a plate."""
+    pts = np.asarray(points_xy, dtype=float)
+    try:
+        pts = pts[ConvexHull(pts).vertices]
+    except (QhullError, ValueError):
+        pass
+    edges = np.roll(pts, -1, axis=0) - pts
+    best = None
+    for angle in np.arctan2(edges[:, 1], edges[:, 0]):
+        for turn in (angle, angle + math.pi / 2):
+            w, h = _extent(pts, turn)
+            if w <= bed_x and h <= bed_y and (best is None or w * h < best[1][0] * best[1][1]):
+                best = (float(turn), (w, h))
+    return best
 
 
 def pack_plates(sizes, bed_x, bed_y, gap=PLATE_GAP):
