@@ -194,6 +194,16 @@ class LinkFeature(FeatureProxy):
     def build(dim):
         return link_solid(dim)
 
+    @staticmethod
+    def _numbered(obj, text):
+        """The layout's "joint i" / "joint i+1" as the joints' numbers in the loop."""
+        motion = getattr(obj, "Motion", None)
+        n = len(motion.LinkNames) if motion is not None and motion.LinkNames else None
+        if n is None:
+            return text
+        i = obj.LinkIndex
+        return text.replace("joint i+1", f"joint {(i + 1) % n}").replace("joint i", f"joint {i}")
+
     def execute(self, obj):
         dim = self.dimensions(obj)
         key = dim.key()
@@ -202,7 +212,7 @@ class LinkFeature(FeatureProxy):
         try:
             solid = self.build(dim)
         except ValueError as exc:
-            raise ValueError(f"{obj.Label}: {exc}") from None
+            raise ValueError(f"{obj.Label}: {self._numbered(obj, str(exc))}") from None
         placement = obj.Placement
         obj.Shape = solid
         obj.Placement = placement
