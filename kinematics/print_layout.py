@@ -18,7 +18,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 __all__ = ["Orientation", "choose_orientations", "rotation_down", "support_area",
            "bed_fit", "smallest_footprint", "pack_plates", "OVERHANG_ANGLE", "MIN_BASE_AREA", "FLAT_DEPTHS",
-           "STABILITY_MARGIN", "PLATE_GAP"]
+           "STABILITY_MARGIN", "MIN_TIP_ANGLE", "required_stability", "PLATE_GAP"]
 
 #: Overhang (degrees from the horizontal) above which a surface needs support.
 OVERHANG_ANGLE = 45.0
@@ -26,8 +26,10 @@ OVERHANG_ANGLE = 45.0
 MIN_BASE_AREA = 20.0
 #: Depths (mm) of the flat tried under the lowest point: 0 (a face of the part) first.
 FLAT_DEPTHS = (0.0, 0.3, 0.6, 1.0, 1.5)
-#: How far (mm) inside the base's convex hull the centre of mass must be.
+#: How far (mm) inside the base's convex hull the centre of mass must be, at least; and the
+#: angle (degrees) a part must tilt before it tips over (a tall part needs a wider base).
 STABILITY_MARGIN = 1.0
+MIN_TIP_ANGLE = 10.0
 #: Gap (mm) between parts on a plate and to the plate's edge.
 PLATE_GAP = 5.0
 #: Sample directions tried besides the bore axes (a Fibonacci sphere).
@@ -119,10 +121,17 @@ def _flat_normals(vertices, triangles, min_base):
     return [_unit(n) for n, total in zip(unique, totals) if total >= min_base]
 
 
+def required_stability(com_height):
+    """How far (mm) inside its base the centre of mass of a part must be, `com_height` mm
+    above the bed: STABILITY_MARGIN, and enough that it tilts MIN_TIP_ANGLE before it tips."""
+    return max(STABILITY_MARGIN, math.tan(math.radians(MIN_TIP_ANGLE)) * com_height)
+
+
 def _base(vertices, edges, d, depth):
-    """Convex hull (ConvexHull in the plane of the flat, 2D points) of the section `depth`
-    above the lowest point along down `d`, or None: the section's points are where mesh
-    edges cross that plane (and the vertices in it)."""
+    """(hull, R, level): the convex hull (ConvexHull in the plane of the flat, 2D points; or
+    None) of the section `depth` above the lowest point along down `d`, where mesh edges
+    cross that plane (and the vertices in it); R = rotation_down(d); level the plane's
+    height in the turned frame."""
     R = rotation_down(d)
     q = vertices @ R.T
     level = q[:, 2].min() + max(depth, BED_CONTACT)
@@ -133,11 +142,11 @@ def _base(vertices, edges, d, depth):
     points = np.concatenate([a[:, :2] + f * (b[:, :2] - a[:, :2]),
                              q[np.abs(q[:, 2] - level) < 1e-9, :2]])
     if len(points) < 3:
-        return None, R
+        return None, R, level
     try:
-        return ConvexHull(points), R
+        return ConvexHull(points), R, level
     except QhullError:
-        return None, R
+        return None, R, level
 
 
 def choose_orientations(vertices, triangles, center_of_mass, bore_axes=(),
@@ -145,7 +154,7 @@ def choose_orientations(vertices, triangles, center_of_mass, bore_axes=(),
     """The ways to print a part, best first: the orientations (the bore axes both ways, the
     normals of the part's flat regions, and `samples` directions spread over the sphere; each with the shallowest flat of
     FLAT_DEPTHS that works) where the part stands on a base whose convex hull has at least
-    `min_base` mm^2, with its centre of mass STABILITY_MARGIN inside; ordered by the most
+    `min_base` mm^2, with its centre of mass inside by required_stability; ordered by the most
     vertical bores, then the least support area, then the shallowest flat.  The hull is an
     upper bound of the flat's area: the caller checks the exact solid and takes the first
     that passes."""
@@ -168,13 +177,13 @@ def choose_orientations(vertices, triangles, center_of_mass, bore_axes=(),
     for d in directions:
         vertical = sum(abs(float(a @ d)) >= cos_vertical for a in axes)
         for depth in FLAT_DEPTHS:
-            hull, R = _base(vertices, edges, d, depth)
+            hull, R, level = _base(vertices, edges, d, depth)
             if hull is None or hull.volume < min_base:     # a 2D hull's volume is its area
                 continue
             c = R @ com
             # signed distance inside the hull: min over its edges' inward offsets
             inside = -float((hull.equations[:, :2] @ c[:2] + hull.equations[:, 2]).max())
-            if inside < STABILITY_MARGIN:
+            if inside < required_stability(c[2] - level):
                 continue
             support = support_area(vertices, triangles, d, depth)
             found.append(((-vertical, round(support, 1), depth),

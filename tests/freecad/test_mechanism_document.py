@@ -151,9 +151,11 @@ def _faces_signature(shape):
                   for f in shape.Faces)
 
 
-def _bound_box(shape):
-    bb = shape.BoundBox
-    return (bb.XMin, bb.XMax, bb.YMin, bb.YMax, bb.ZMin, bb.ZMax)
+def _tight_box(shape):
+    """(xmin, xmax, ymin, ymax, zmin, zmax) of a 0.005 mm tessellation of a copy."""
+    points = np.array([[v.x, v.y, v.z] for v in shape.copy().tessellate(0.005)[0]])
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    return (lo[0], hi[0], lo[1], hi[1], lo[2], hi[2])
 
 
 def _count_link_solid(monkeypatch):
@@ -545,12 +547,14 @@ def test_export_stl_step_csv(doc, bennett, tmp_path, capsys):
         solid = shape.Solids[0]
         assert solid.isValid()
         assert all(shell.isClosed() for shell in solid.Shells)
-        # the exact geometry comes back: the same faces (kind, radius) and bounding box; the
-        # volume agrees up to OCC's numerical integration (1.7e-6 relative seen on FreeCAD 1.0)
+        # the exact geometry comes back: the same faces (kind, radius) and extent (measured on
+        # fine tessellations: OCC's BoundBox of a turned curved face is loose, by up to
+        # 0.6 mm after the round trip); the volume agrees up to OCC's numerical integration
+        # (1.7e-6 relative seen on FreeCAD 1.0)
         original = part.shape
         assert _faces_signature(solid) == _faces_signature(original)
-        for a, b in zip(_bound_box(solid), _bound_box(original)):
-            assert a == pytest.approx(b, abs=1e-6)
+        for a, b in zip(_tight_box(solid), _tight_box(original)):
+            assert a == pytest.approx(b, abs=0.02)
         assert solid.Volume == pytest.approx(original.Volume, rel=1e-5)
         sizes[os.path.basename(path)] = os.path.getsize(path)
     csv_path = freecad_rl.export_design_csv(doc, str(tmp_path / "design.csv"))

@@ -13,7 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from kinematics.print_layout import (MIN_BASE_AREA, OVERHANG_ANGLE, STABILITY_MARGIN,
+from kinematics.print_layout import (MIN_BASE_AREA, MIN_TIP_ANGLE, OVERHANG_ANGLE,
+                                     STABILITY_MARGIN, required_stability,
                                      bed_fit, choose_orientations, pack_plates,
                                      rotation_down, support_area)
 
@@ -311,17 +312,20 @@ def test_top_heavy_part_is_not_stood_on_its_stem():
     """The Gamma tower's centre of mass lies 17.7 mm beside its stem's axis (stem 360 mm^2
     at x = 0, bar 650 mm^2 at x = 27.5, by area), outside the stem's 6 x 10 end: standing on
     it would topple, so no orientation puts the tower near down -z.  With a centre of mass
-    placed over the stem (20 mm up: the nearest sampled directions, some 5 deg off, shift it
-    by under 20 tan 6 deg = 2.1 mm, inside the 3 mm margin) that stand is offered: the
-    test is not vacuous."""
+    placed over the stem's centre 10 mm up (3 mm inside its 6 mm side, more than the
+    10 tan(MIN_TIP_ANGLE) = 1.8 mm needed) that stand is offered: the test is not vacuous.
+    20 mm up it would tip at atan(3 / 20) = 8.5 deg, less than MIN_TIP_ANGLE: not offered."""
     v, t = gamma_tower()
     com = center_of_mass(v, t)
     assert com[0] == pytest.approx(650 * 27.5 / 1010)
     found = choose_orientations(v, t, com)
     assert_orientations_valid(found, v, t)
     assert all(float(o.down @ DOWN) < math.cos(math.radians(30)) for o in found)
-    balanced = choose_orientations(v, t, (0.0, -5.0, 20.0))
+    balanced = choose_orientations(v, t, (0.0, -5.0, 10.0))
     assert any(float(o.down @ DOWN) > math.cos(math.radians(10)) for o in balanced)
+    assert MIN_TIP_ANGLE == 10.0 and required_stability(20.0) > 3.0
+    tall = choose_orientations(v, t, (0.0, -5.0, 20.0))
+    assert all(float(o.down @ DOWN) < math.cos(math.radians(10)) for o in tall)
 
 
 def test_min_base_is_respected():
