@@ -17,8 +17,8 @@ import Part
 from scipy.spatial import ConvexHull
 
 from kinematics.bodies import LinkLayout, SCREWS
-from kinematics.print_layout import (MIN_BASE_AREA, bed_fit, choose_orientations, pack_plates,
-                                     required_stability, smallest_footprint)
+from kinematics.print_layout import (MIN_BASE_AREA, STABILITY_MARGIN, bed_fit,
+                                     choose_orientations, pack_plates, smallest_footprint)
 
 from .clearance_doc import physical_parts as _physical_parts, printed_parts
 from .mechanism_document import BED_DEFAULTS, PIN_TYPE, joint_pins, mechanism_parts
@@ -183,9 +183,8 @@ def prepare_part(obj, bed):
         base = _base_faces(shape)
         if base:
             shape.translate(App.Vector(0, 0, -min(f.CenterOfMass.z for f in base)))
-        com = _center_of_mass(shape)
-        area, inside = _base_check(shape, com)
-        if area >= MIN_BASE_AREA and inside >= required_stability(com[2]):
+        area, inside = _base_check(shape, _center_of_mass(shape))
+        if area >= MIN_BASE_AREA and inside >= STABILITY_MARGIN:
             break
     else:
         raise ValueError(f"{obj.Label}: no orientation stands stably on a flat base of "

@@ -18,7 +18,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 __all__ = ["Orientation", "choose_orientations", "rotation_down", "support_area",
            "bed_fit", "smallest_footprint", "pack_plates", "OVERHANG_ANGLE", "MIN_BASE_AREA", "FLAT_DEPTHS",
-           "STABILITY_MARGIN", "MIN_TIP_ANGLE", "required_stability", "PLATE_GAP"]
+           "STABILITY_MARGIN", "MIN_TIP_ANGLE", "PLATE_GAP"]
 
 #: Overhang (degrees from the horizontal) above which a surface needs support.
 OVERHANG_ANGLE = 45.0
@@ -26,8 +26,9 @@ OVERHANG_ANGLE = 45.0
 MIN_BASE_AREA = 20.0
 #: Depths (mm) of the flat tried under the lowest point: 0 (a face of the part) first.
 FLAT_DEPTHS = (0.0, 0.3, 0.6, 1.0, 1.5)
-#: How far (mm) inside the base's convex hull the centre of mass must be, at least; and the
-#: angle (degrees) a part must tilt before it tips over (a tall part needs a wider base).
+#: How far (mm) inside the base's convex hull the centre of mass must be; and the angle
+#: (degrees) a part should tilt before it tips over: orientations that tip sooner (a tall
+#: part on a narrow base) come after those that do not.
 STABILITY_MARGIN = 1.0
 MIN_TIP_ANGLE = 10.0
 #: Gap (mm) between parts on a plate and to the plate's edge.
@@ -84,15 +85,18 @@ def support_area(vertices, triangles, down, flat_depth=0.0):
 class Orientation:
     """How a part is printed: down (3,), flat_depth (mm), base_area (mm^2, the convex hull
     of the base: an upper bound of the flat's own area), stability (mm: how far the centre
-    of mass is inside that hull), support_area (mm^2), vertical_bores (count)."""
+    of mass is inside that hull), support_area (mm^2), vertical_bores (count), tip_angle
+    (degrees it tilts before it tips over)."""
 
-    def __init__(self, down, flat_depth, base_area, stability, support, vertical_bores):
+    def __init__(self, down, flat_depth, base_area, stability, support, vertical_bores,
+                 tip_angle=90.0):
         self.down = _unit(down)
         self.flat_depth = float(flat_depth)
         self.base_area = float(base_area)
         self.stability = float(stability)
         self.support_area = float(support)
         self.vertical_bores = int(vertical_bores)
+        self.tip_angle = float(tip_angle)
 
     def rotation(self):
         return rotation_down(self.down)
@@ -119,12 +123,6 @@ def _flat_normals(vertices, triangles, min_base):
     unique, inverse = np.unique(keys, axis=0, return_inverse=True)
     totals = np.bincount(inverse.ravel(), weights=area, minlength=len(unique))
     return [_unit(n) for n, total in zip(unique, totals) if total >= min_base]
-
-
-def required_stability(com_height):
-    """How far (mm) inside its base the centre of mass of a part must be, `com_height` mm
-    above the bed: STABILITY_MARGIN, and enough that it tilts MIN_TIP_ANGLE before it tips."""
-    return max(STABILITY_MARGIN, math.tan(math.radians(MIN_TIP_ANGLE)) * com_height)
 
 
 def _base(vertices, edges, d, depth):
@@ -154,8 +152,9 @@ def choose_orientations(vertices, triangles, center_of_mass, bore_axes=(),
     """The ways to print a part, best first: the orientations (the bore axes both ways, the
     normals of the part's flat regions, and `samples` directions spread over the sphere; each with the shallowest flat of
     FLAT_DEPTHS that works) where the part stands on a base whose convex hull has at least
-    `min_base` mm^2, with its centre of mass inside by required_stability; ordered by the most
-    vertical bores, then the least support area, then the shallowest flat.  The hull is an
+    `min_base` mm^2, with its centre of mass STABILITY_MARGIN inside; ordered by the most
+    vertical bores, then those that tilt MIN_TIP_ANGLE before they tip, then the least
+    support area, then the shallowest flat.  The hull is an
     upper bound of the flat's area: the caller checks the exact solid and takes the first
     that passes."""
     vertices = np.asarray(vertices, dtype=float)
@@ -183,11 +182,12 @@ def choose_orientations(vertices, triangles, center_of_mass, bore_axes=(),
             c = R @ com
             # signed distance inside the hull: min over its edges' inward offsets
             inside = -float((hull.equations[:, :2] @ c[:2] + hull.equations[:, 2]).max())
-            if inside < required_stability(c[2] - level):
+            if inside < STABILITY_MARGIN:
                 continue
+            tip = math.degrees(math.atan2(inside, max(c[2] - level, 1e-9)))
             support = support_area(vertices, triangles, d, depth)
-            found.append(((-vertical, round(support, 1), depth),
-                          Orientation(d, depth, hull.volume, inside, support, vertical)))
+            found.append(((-vertical, tip < MIN_TIP_ANGLE, round(support, 1), depth),
+                          Orientation(d, depth, hull.volume, inside, support, vertical, tip)))
             break
     found.sort(key=lambda item: item[0])
     return [orientation for _, orientation in found]

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from kinematics.print_layout import (MIN_BASE_AREA, MIN_TIP_ANGLE, OVERHANG_ANGLE,
-                                     STABILITY_MARGIN, required_stability,
+                                     STABILITY_MARGIN,
                                      bed_fit, choose_orientations, pack_plates,
                                      rotation_down, support_area)
 
@@ -218,8 +218,9 @@ def test_flat_depth_takes_the_flat_off_the_support():
 # --- choose_orientations ------------------------------------------------------------------------
 
 def assert_orientations_valid(orientations, vertices, triangles, bore_axes=()):
-    """Every orientation stands (base and stability) and reports its own support and
-    vertical bores; the list is ordered by more vertical bores, then less support."""
+    """Every orientation stands (base and stability) and reports its own support, vertical
+    bores and tip angle; the list is ordered by more vertical bores, then tilting
+    MIN_TIP_ANGLE before tipping, then less support."""
     assert orientations
     for o in orientations:
         assert np.linalg.norm(o.down) == pytest.approx(1.0)
@@ -230,9 +231,14 @@ def assert_orientations_valid(orientations, vertices, triangles, bore_axes=()):
                        > math.cos(math.radians(0.5)) for a in bore_axes)
         assert o.vertical_bores == vertical
         np.testing.assert_allclose(o.rotation() @ o.down, DOWN, atol=1e-12)
+        assert 0.0 < o.tip_angle <= 90.0
     for first, second in zip(orientations, orientations[1:]):
         assert first.vertical_bores >= second.vertical_bores
-        if first.vertical_bores == second.vertical_bores:
+        if first.vertical_bores != second.vertical_bores:
+            continue
+        sturdy = (first.tip_angle >= MIN_TIP_ANGLE, second.tip_angle >= MIN_TIP_ANGLE)
+        assert sturdy[0] >= sturdy[1]
+        if sturdy[0] == sturdy[1]:
             assert first.support_area <= second.support_area + 0.05 + 1e-9   # rounded to 0.1
 
 
@@ -312,9 +318,10 @@ def test_top_heavy_part_is_not_stood_on_its_stem():
     """The Gamma tower's centre of mass lies 17.7 mm beside its stem's axis (stem 360 mm^2
     at x = 0, bar 650 mm^2 at x = 27.5, by area), outside the stem's 6 x 10 end: standing on
     it would topple, so no orientation puts the tower near down -z.  With a centre of mass
-    placed over the stem's centre 10 mm up (3 mm inside its 6 mm side, more than the
-    10 tan(MIN_TIP_ANGLE) = 1.8 mm needed) that stand is offered: the test is not vacuous.
-    20 mm up it would tip at atan(3 / 20) = 8.5 deg, less than MIN_TIP_ANGLE: not offered."""
+    placed over the stem's centre 10 mm up (3 mm inside its 6 mm side: it tilts
+    atan(3 / 10) = 16.7 deg before it tips) that stand is offered: the test is not vacuous.
+    20 mm up it would tip at atan(3 / 20) = 8.5 deg, less than MIN_TIP_ANGLE: it is offered
+    after every orientation that does not tip so soon."""
     v, t = gamma_tower()
     com = center_of_mass(v, t)
     assert com[0] == pytest.approx(650 * 27.5 / 1010)
@@ -323,9 +330,14 @@ def test_top_heavy_part_is_not_stood_on_its_stem():
     assert all(float(o.down @ DOWN) < math.cos(math.radians(30)) for o in found)
     balanced = choose_orientations(v, t, (0.0, -5.0, 10.0))
     assert any(float(o.down @ DOWN) > math.cos(math.radians(10)) for o in balanced)
-    assert MIN_TIP_ANGLE == 10.0 and required_stability(20.0) > 3.0
+    stand = [o for o in balanced if float(o.down @ DOWN) > math.cos(math.radians(10))]
+    assert stand[0].tip_angle == pytest.approx(math.degrees(math.atan2(3.0, 10.0)), abs=0.5)
     tall = choose_orientations(v, t, (0.0, -5.0, 20.0))
-    assert all(float(o.down @ DOWN) < math.cos(math.radians(10)) for o in tall)
+    stems = [k for k, o in enumerate(tall) if float(o.down @ DOWN) > math.cos(math.radians(10))]
+    assert stems and all(tall[k].tip_angle < MIN_TIP_ANGLE for k in stems)
+    # every orientation that stands sturdier comes first (those have no more vertical bores)
+    sturdy = [k for k, o in enumerate(tall) if o.tip_angle >= MIN_TIP_ANGLE]
+    assert sturdy and max(sturdy) < min(stems)
 
 
 def test_min_base_is_respected():
