@@ -21,6 +21,19 @@ from PySide import QtCore
 ANGLES = (0.0, 120.0, 240.0)
 
 
+def render(doc, view, png):
+    """Fit the view to the mechanism's solid parts and save it as a 1024 x 768 PNG."""
+    import freecad_rl
+    Gui.Selection.clearSelection()
+    for part, _ in freecad_rl.physical_parts(doc):
+        Gui.Selection.addSelection(part)
+    Gui.SendMsgToActiveView("ViewSelection")
+    Gui.Selection.clearSelection()
+    Gui.updateGui()
+    view.saveImage(png, 1024, 768, "White")
+    return png
+
+
 def run_job(job, out, lines):
     import freecad_rl
     from freecad_rl.printing import assembly_instructions, explode_pins
@@ -68,27 +81,11 @@ def run_job(job, out, lines):
     for angle in ANGLES:
         motion.Angle = angle
         doc.recompute()
-        Gui.Selection.clearSelection()
-        for part, _ in freecad_rl.physical_parts(doc):
-            Gui.Selection.addSelection(part)
-        Gui.SendMsgToActiveView("ViewSelection")
-        Gui.Selection.clearSelection()
-        Gui.updateGui()
-        png = os.path.join(out, f"{name}_{int(angle):03d}deg.png")
-        view.saveImage(png, 1024, 768, "White")
-        pngs.append(png)
+        pngs.append(render(doc, view, os.path.join(out, f"{name}_{int(angle):03d}deg.png")))
     motion.Angle = 0.0
     doc.recompute()
     explode_pins(doc)
-    Gui.Selection.clearSelection()
-    for part, _ in freecad_rl.physical_parts(doc):
-        Gui.Selection.addSelection(part)
-    Gui.SendMsgToActiveView("ViewSelection")
-    Gui.Selection.clearSelection()
-    Gui.updateGui()
-    png = os.path.join(out, f"{name}_exploded.png")
-    view.saveImage(png, 1024, 768, "White")
-    pngs.append(png)
+    pngs.append(render(doc, view, os.path.join(out, f"{name}_exploded.png")))
     render_s = time.perf_counter() - start
     doc.recompute()      # the Motion driver puts the pins back
     fcstd = os.path.join(out, f"{name}.FCStd")

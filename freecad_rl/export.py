@@ -18,14 +18,16 @@ from kinematics.bodies import PHYSICAL_DEFAULTS, LinkLayout
 from .mechanism_document import BED_DEFAULTS, mechanism_parts
 from .printing import prepare_print
 
-__all__ = ["export_mechanism", "MechanismExport", "export_stl", "export_step",
-           "export_plates", "export_parts_list", "export_design_csv", "placed_mesh", "placed_shape", "PLATE_FORMATS"]
+__all__ = ["export_mechanism", "MechanismExport", "prepare_folder", "export_stl",
+           "export_step", "export_plates", "export_parts_list", "export_design_csv",
+           "placed_mesh", "placed_shape", "PLATE_FORMATS"]
 
 #: File formats of the plates.
 PLATE_FORMATS = ("3mf", "stl")
 
 
-def _prepare(folder):
+def prepare_folder(folder):
+    """Create `folder` if needed; OSError naming it when that fails.  Returns it."""
     try:
         os.makedirs(folder, exist_ok=True)
     except OSError as exc:
@@ -39,7 +41,7 @@ def export_stl(doc, folder, job=None):
     `job` a printing.PrintJob of the document (prepared if not given; it warns in the report
     view about parts that do not fit the bed).  Those parts are written too.  ValueError if a mesh is not a closed
     manifold."""
-    folder = _prepare(folder)
+    folder = prepare_folder(folder)
     job = job or prepare_print(doc)
     paths = []
     for part in job.parts:
@@ -50,7 +52,7 @@ def export_stl(doc, folder, job=None):
 
 def export_step(doc, folder, job=None):
     """Write <Label>.step for every printed part (print orientation); returns the paths."""
-    folder = _prepare(folder)
+    folder = prepare_folder(folder)
     job = job or prepare_print(doc)
     paths = []
     for part in job.parts:
@@ -71,7 +73,7 @@ def export_plates(doc, folder, file_format="3mf", job=None):
     if file_format not in PLATE_FORMATS:
         raise ValueError(f"plate format must be one of {', '.join(PLATE_FORMATS)}, got "
                          f"{file_format!r}")
-    folder = _prepare(folder)
+    folder = prepare_folder(folder)
     job = job or prepare_print(doc)
     paths = []
     for number, plate in enumerate(job.plates, start=1):
@@ -123,13 +125,12 @@ def export_parts_list(doc, folder, job=None):
     """Write parts.csv and parts.txt: every printed part (size as printed, base, support
     area, vertical bores, volume, grams of PLA printed solid, plate) and the hardware to
     buy for screw joints; returns the two paths."""
-    folder = _prepare(folder)
+    folder = prepare_folder(folder)
     job = job or prepare_print(doc)
     rows = []
     for k, part in enumerate(job.parts):
-        kind = "pin" if part.label.startswith("Pin") else "link"
         plate = job.plate_of(k)
-        rows.append([part.label, kind, 1, plate if plate else "none (too large)"]
+        rows.append([part.label, part.kind, 1, plate if plate else "none (too large)"]
                     + [f"{v:.1f}" for v in part.size]
                     + [f"{part.base_area:.0f}", f"{part.support_area:.0f}",
                        part.vertical_bores, f"{part.volume / 1000:.2f}", f"{part.mass:.1f}"])
@@ -146,7 +147,7 @@ def export_parts_list(doc, folder, job=None):
     lines = [f"Parts list of {doc.Label} (bed {bed} mm, {len(job.plates)} plate(s))", ""]
     lines += [part.text() + (f", plate {job.plate_of(k)}" if job.plate_of(k) else "")
               for k, part in enumerate(job.parts)]
-    lying = [p for p in job.parts if p.label.startswith("Link") and p.vertical_bores < 2]
+    lying = [p for p in job.parts if p.kind == "link" and p.vertical_bores < 2]
     if lying:
         bore = 2 * LinkLayout(lying[0].source.Proxy.dimensions(lying[0].source)).bores[0][2]
         lines += ["", f"Bores that print lying ({', '.join(p.label for p in lying)}) come out "
@@ -174,7 +175,7 @@ def export_design_csv(doc, path):
     if sheet is None:
         raise ValueError("the document has no Design spreadsheet")
     doc.recompute()
-    _prepare(os.path.dirname(os.path.abspath(path)))
+    prepare_folder(os.path.dirname(os.path.abspath(path)))
     rows = [["i", "d_mm", "a_mm", "alpha_deg", "cp0_mm", "cp1_mm"]]
     for i in range(len(links)):
         rows.append([i] + [f"{_value(sheet, f'{key}_{i}'):.9f}"

@@ -26,7 +26,7 @@ from .proxies import proxy_type
 from .workflow import _quantity
 
 __all__ = ["PrintPart", "PrintJob", "prepare_print", "bed_size", "hardware_list", "joint_axis",
-           "explode_pins", "assembly_instructions", "insertion_angles",
+           "explode_pins", "assembly_instructions", "insertion_angles", "pin_layout",
            "print_mesh", "PLA_DENSITY", "STL_LINEAR_DEFLECTION"]
 
 #: Largest distance (mm) of the STL triangles from the exact surface.
@@ -77,11 +77,15 @@ def _center_of_mass(shape):
     return np.array([c.x, c.y, c.z]) / total
 
 
+def pin_layout(pin):
+    """The kinematics.bodies.PinLayout of a pin feature (in its carrier link's frame)."""
+    return LinkLayout(pin.Proxy.dimensions(pin)).pin
+
+
 def _bore_axes(obj):
-    layout = LinkLayout(obj.Proxy.dimensions(obj))
     if proxy_type(obj) == PIN_TYPE:
-        return [layout.pin.axis()[1]]
-    return [end - start for start, end, _ in layout.bores]
+        return [pin_layout(obj).axis()[1]]
+    return [end - start for start, end, _ in LinkLayout(obj.Proxy.dimensions(obj)).bores]
 
 
 def _base_faces(shape):
@@ -106,7 +110,7 @@ def _base_check(shape, com):
 class PrintPart:
     """A printed part ready for the bed: label, source (the document object), shape (a copy
     in print orientation: on z = 0, turned about z to fit the bed, footprint centred on
-    x = y = 0), mesh (its STL mesh, print_mesh), orientation
+    x = y = 0), kind ("link" or "pin"), mesh (its STL mesh, print_mesh), orientation
     (kinematics.print_layout.Orientation), base_area (mm^2, exact), size (x, y, z mm, of the
     mesh: OCC's BoundBox is loose), volume (mm^3), fits (the bed), vertical_bores,
     support_area (mm^2)."""
@@ -114,6 +118,7 @@ class PrintPart:
     def __init__(self, source, shape, mesh, orientation, base_area, fits):
         self.label = source.Label
         self.source = source
+        self.kind = "pin" if proxy_type(source) == PIN_TYPE else "link"
         self.shape = shape
         self.mesh = mesh
         self.orientation = orientation
@@ -215,7 +220,7 @@ def hardware_list(doc):
         style = pin.JointStyle
         if style not in SCREWS:
             continue
-        length = LinkLayout(pin.Proxy.dimensions(pin)).pin.length
+        length = pin_layout(pin).length
         for text in (f"socket head cap screw ISO 4762 {style} x {length:g} mm",
                      f"hexagon nut ISO 4032 {style}"):
             counts[text] = counts.get(text, 0) + 1
@@ -274,7 +279,7 @@ def prepare_print(doc, progress=None):
 def joint_axis(pin):
     """(point, unit direction from the tip to the head) of a pin feature's joint axis in the
     base frame, as it is placed now."""
-    point, direction = LinkLayout(pin.Proxy.dimensions(pin)).pin.axis()   # head -> tip
+    point, direction = pin_layout(pin).axis()   # head -> tip
     placement = pin.Placement
     p = placement.multVec(App.Vector(*point))
     d = placement.Rotation.multVec(App.Vector(*(-direction)))
@@ -288,8 +293,7 @@ def explode_pins(doc, gap=10.0):
     pins = joint_pins(doc)
     for pin in pins:
         _, direction = joint_axis(pin)
-        length = LinkLayout(pin.Proxy.dimensions(pin)).pin.capsule()
-        shift = float(np.linalg.norm(length[1] - length[0])) + gap
+        shift = pin_layout(pin).overall_length() + gap
         placement = App.Placement(pin.Placement)
         placement.move(direction * shift)
         pin.Placement = placement
@@ -310,7 +314,7 @@ def assembly_instructions(doc):
                      "wide pocket; Pin j goes in tip first from the wide pocket, until "
                      "its split tip snaps into the small pocket.")
     else:
-        length = LinkLayout(pins[0].Proxy.dimensions(pins[0])).pin.length if pins else 0
+        length = pin_layout(pins[0]).length if pins else 0
         lines.append(f"Print the links; get {n} {style} socket head cap screws (lengths in "
                      f"parts.txt, e.g. {length:g} mm) and {n} {style} hex nuts.  Each joint j "
                      f"is the hub of Link(j-1) with the hexagonal nut trap against the hub of "
@@ -360,11 +364,10 @@ def insertion_angles(doc, angles=INSERTION_ANGLES):
             motion.Angle = float(angle)
             doc.recompute()
             for pin in pins:
-                layout = LinkLayout(pin.Proxy.dimensions(pin)).pin
+                layout = pin_layout(pin)
                 point, direction = joint_axis(pin)
-                start, end, _ = layout.capsule()
-                length = float(np.linalg.norm(end - start)) + 5.0
-                way = Part.makeCylinder(layout.head[2], length, point, direction)
+                way = Part.makeCylinder(layout.head[2], layout.overall_length() + 5.0, point,
+                                        direction)
                 if all(way.common(other.Shape).Volume < 1e-6 for other in parts
                        if other is not pin):
                     clear[pin.JointIndex].append(float(angle))

@@ -215,6 +215,66 @@ class _Panel:
         show_error(self.TITLE, text)
 
 
+def _invalid_objects(objects):
+    """(label, reason) of the objects that are in error (the reason without the label)."""
+    out = []
+    for obj in objects:
+        if obj.isValid() and not obj.Shape.isNull():
+            continue
+        why = obj.getStatusString() if hasattr(obj, "getStatusString") else "invalid"
+        prefix = f"{obj.Label}: "
+        out.append((obj.Label, why[len(prefix):] if why.startswith(prefix) else why))
+    return out
+
+
+class _LongWorkPanel(_Panel):
+    """A panel that runs long work with a progress bar and Cancel.  Subclasses set
+    PROGRESS_STEPS and create self.progress (a QProgressBar) and self.step_label; the work
+    runs with self.running True and calls _progress(fraction, text), which returns False
+    once Cancel was pressed."""
+
+    PROGRESS_STEPS = 1000
+
+    def __init__(self):
+        super().__init__()
+        self.running = False
+        self._cancel_requested = False
+        self.progress_calls = 0
+
+    def _progress(self, fraction, text):
+        """The work's callback: show the progress, keep the UI live; False when Cancel was
+        pressed (the work stops)."""
+        self.progress_calls += 1
+        if not self.closed:
+            self.progress.setValue(int(round(float(fraction) * self.PROGRESS_STEPS)))
+            self.step_label.setText(str(text))
+        QtGui.QApplication.processEvents()
+        return not self._cancel_requested
+
+    def cancel(self):
+        """Stop the running work (its callback returns False); True if it was running."""
+        if not self.running:
+            return False
+        self._cancel_requested = True
+        self.step_label.setText("Cancelling\N{HORIZONTAL ELLIPSIS}")
+        return True
+
+    def accept(self):
+        if self.running:
+            return False
+        self._close()
+        return True
+
+    def reject(self):
+        """Cancel / Close: stops the running work (the panel stays open), else closes the
+        panel."""
+        if self.running:
+            self.cancel()
+            return False
+        self._close()
+        return True
+
+
 # --- 1. new mechanism from a motion polynomial ------------------------------------------------
 
 class PolynomialPanel(_Panel):
@@ -1119,7 +1179,7 @@ class CollisionPanel(_Panel):
 
 # --- 4b. make collision-free ------------------------------------------------------------------
 
-class CollisionFreePanel(_Panel):
+class CollisionFreePanel(_LongWorkPanel):
     """Search connection points so that every pair of printed parts keeps the margin over
     the full cycle (clearance_doc.make_collision_free), with a progress bar; the result is
     written into the Design sheet as one undo step ("Make collision-free") and the panel
@@ -1130,17 +1190,13 @@ class CollisionFreePanel(_Panel):
 
     TITLE = "Make collision-free"
     ICON = "MakeCollisionFree.svg"
-    PROGRESS_STEPS = 1000
 
     def __init__(self, doc):
         super().__init__()
         self.doc = doc
         self.motion = mechanism_parts(doc)[0]  # ValueError without a mechanism
-        self.running = False
-        self._cancel_requested = False
         self.result = None
         self.report = None
-        self.progress_calls = 0
         intro = QtGui.QLabel("Moves the connection points of the links along their joint "
                              "axes until every pair of printed parts keeps the margin over "
                              "the full cycle (certified). The new values go into the Design "
@@ -1201,16 +1257,6 @@ class CollisionFreePanel(_Panel):
         self.margin.setEnabled(not running)
         self.cancel_button.setEnabled(running)
 
-    def _progress(self, fraction, text):
-        """make_collision_free's callback: show the progress, keep the UI live; False when
-        Cancel was pressed (the search stops)."""
-        self.progress_calls += 1
-        if not self.closed:
-            self.progress.setValue(int(round(float(fraction) * self.PROGRESS_STEPS)))
-            self.step_label.setText(str(text))
-        QtGui.QApplication.processEvents()
-        return not self._cancel_requested
-
     def run(self):
         """Search with the margin and apply the design; the CollisionFreeDesign, or None
         (cancelled, or no design: the message is shown)."""
@@ -1260,27 +1306,6 @@ class CollisionFreePanel(_Panel):
         _fill_pairs(self.pairs, report)
         return result
 
-    def cancel(self):
-        """Stop a running search (the callback returns False); True if one was running."""
-        if not self.running:
-            return False
-        self._cancel_requested = True
-        self.step_label.setText("Cancelling\N{HORIZONTAL ELLIPSIS}")
-        return True
-
-    def accept(self):
-        if self.running:
-            return False
-        self._close()
-        return True
-
-    def reject(self):
-        """Cancel: stops a running search (the panel stays open), else closes the panel."""
-        if self.running:
-            self.cancel()
-            return False
-        self._close()
-        return True
 
 
 # --- 5. physical model ------------------------------------------------------------------------
@@ -1397,14 +1422,7 @@ class PhysicalModelPanel(_Panel):
 
     def invalid_links(self):
         """(label, reason) of the links that are in error."""
-        out = []
-        for link in self.links:
-            if link.isValid() and not link.Shape.isNull():
-                continue
-            why = link.getStatusString() if hasattr(link, "getStatusString") else "invalid"
-            prefix = f"{link.Label}: "
-            out.append((link.Label, why[len(prefix):] if why.startswith(prefix) else why))
-        return out
+        return _invalid_objects(self.links)
 
     def _update_status(self):
         lines = []
@@ -1496,7 +1514,7 @@ def _html_lines(lines):
                        for text, color in lines)
 
 
-class ExportPanel(_Panel):
+class ExportPanel(_LongWorkPanel):
     """Export for printing: joint style (Design cell joint_style: printed pins, M3 or M4
     screws), the printer's bed (cells bed_x, bed_y, bed_z), plates (on/off, 3MF or STL), the
     folder; Export writes everything (export.export_mechanism) with a progress bar and
@@ -1510,7 +1528,6 @@ class ExportPanel(_Panel):
 
     TITLE = "Export for printing"
     ICON = "ExportLinks.svg"
-    PROGRESS_STEPS = 1000
     BED_CELLS = ("bed_x", "bed_y", "bed_z")
 
     def __init__(self, doc, folder=None):
@@ -1519,10 +1536,7 @@ class ExportPanel(_Panel):
         self.motion, self.links, self.sheet = mechanism_parts(doc)  # ValueError without one
         if self.sheet is None:
             raise ValueError("the document has no Design spreadsheet")
-        self.running = False
-        self._cancel_requested = False
         self.result = None
-        self.progress_calls = 0
         intro = QtGui.QLabel("Writes one STL and one STEP per printed part (links and pins) "
                              "in its print orientation, the plates, the parts list and the "
                              "design table into a folder.")
@@ -1711,14 +1725,7 @@ class ExportPanel(_Panel):
 
     def invalid_parts(self):
         """(label, reason) of the links and pins that are in error."""
-        out = []
-        for obj in list(self.links) + list(joint_pins(self.doc, self.motion)):
-            if obj.isValid() and not obj.Shape.isNull():
-                continue
-            why = obj.getStatusString() if hasattr(obj, "getStatusString") else "invalid"
-            prefix = f"{obj.Label}: "
-            out.append((obj.Label, why[len(prefix):] if why.startswith(prefix) else why))
-        return out
+        return _invalid_objects(list(self.links) + list(joint_pins(self.doc, self.motion)))
 
     def bed_values(self):
         return tuple(box.value() for box in self._bed_boxes())
@@ -1782,26 +1789,15 @@ class ExportPanel(_Panel):
         self.cancel_button.setEnabled(running)
 
     def _progress(self, fraction, text):
-        """export_mechanism's callback: show the progress, keep the UI live; False when
-        Cancel was pressed (the export stops)."""
-        self.progress_calls += 1
-        if not self.closed:
-            self.progress.setValue(int(round(float(fraction) * self.PROGRESS_STEPS)))
-            self.step_label.setText(str(text)[:1].upper() + str(text)[1:])
-        QtGui.QApplication.processEvents()
-        return float(fraction) >= 1.0 or not self._cancel_requested
+        """export_mechanism's callback (see _LongWorkPanel); the last step always goes on."""
+        live = super()._progress(fraction, str(text)[:1].upper() + str(text)[1:])
+        return float(fraction) >= 1.0 or live
 
     def _folder(self):
         folder = os.path.expanduser(self.folder.text().strip())
         if not folder:
             raise ValueError("Choose a folder to write the files into.")
-        folder = os.path.abspath(folder)
-        try:
-            os.makedirs(folder, exist_ok=True)
-        except OSError as exc:
-            raise OSError(exc.errno, f"cannot create the folder {folder}: {exc.strerror}") \
-                from None
-        return folder
+        return export.prepare_folder(os.path.abspath(folder))
 
     def run(self):
         """Export with the panel's settings; the MechanismExport, or None (cancelled, or an
@@ -1912,24 +1908,3 @@ class ExportPanel(_Panel):
         """The hardware list shown after an export (one text per kind of part)."""
         return self.hardware.text().splitlines()[1:]
 
-    def cancel(self):
-        """Stop a running export (the callback returns False); True if one was running."""
-        if not self.running:
-            return False
-        self._cancel_requested = True
-        self.step_label.setText("Cancelling\N{HORIZONTAL ELLIPSIS}")
-        return True
-
-    def accept(self):
-        if self.running:
-            return False
-        self._close()
-        return True
-
-    def reject(self):
-        """Close: stops a running export (the panel stays open), else closes the panel."""
-        if self.running:
-            self.cancel()
-            return False
-        self._close()
-        return True

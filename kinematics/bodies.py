@@ -420,6 +420,10 @@ class PinLayout:
         """(start, end, radius) of a capsule that contains the part."""
         return (self.head[0], self.tip, self.radius)
 
+    def overall_length(self):
+        """Length (mm) from the head's outer face to the tip (a screw's tail)."""
+        return float(np.linalg.norm(self.tip - self.head[0]))
+
     def axis(self):
         """(point, unit direction) of the joint axis, from the head to the tip."""
         direction = self.tip - self.head[0]
