@@ -19,13 +19,13 @@ demo: setup
 test: setup
 	@echo "=== FreeCAD $(FREECAD_VERSION) ($$(. /etc/os-release; echo "$$PRETTY_NAME")," \
 	    "$$($(PYTHON) -V)): tests ==="
-	@status=0; tools/run.sh $(PYTHON) -m pytest tests || status=$$?; \
+	@status=0; tools/run.sh $(PYTHON) -m pytest --durations=25 tests || status=$$?; \
 	    tools/test-freecad1.sh || status=$$((status ? status : $$?)); exit $$status
 
 test-freecad1:
 	@tools/test-freecad1.sh
 
 benchmark: setup
-	@for b in core interpolation collision frames clearance; do \
+	@for b in core interpolation collision frames clearance animation; do \
 	    echo "=== benchmarks/bench_$$b.py ==="; \
 	    tools/run.sh $(PYTHON) benchmarks/bench_$$b.py || exit $$?; done

@@ -12,7 +12,9 @@
    the parametric document (Design sheet, links, pins, Assembly, Motion) saved as FCStd,
    one STL and one STEP per printed part in print orientation, the plates (3MF), the parts
    list, the design table as CSV, the assembly order, PNG renders at three angles and an
-   exploded view.
+   exploded view, the motion study (plot and CSV of every joint angle, the tool speed and
+   the clearance over the cycle), the tool path as a BSpline with tool frames, and an
+   animated GIF of one cycle.
 Everything lands in build/demo/.
 """
 

@@ -6,8 +6,10 @@ connection points), check its clearance from the document's own cells (links and
 with FreeCAD's solids, export everything to print (freecad_rl.export_mechanism: STL and STEP
 per part in print orientation, the plates as 3MF, the parts list, the design CSV), warn about
 parts that do not fit the bed, save the document as FCStd, render the assembly at three
-angles of joint 0 and an exploded view (pins pulled out along their axes), write the
-assembly order; write a report to RL_DEMO_OUT/freecad_demo.txt; quit."""
+angles of joint 0 and an exploded view (pins pulled out along their axes), plot and tabulate
+the motion (joint angles, tool speed, clearance), add the tool path as a BSpline and tool
+frames as placements, export an animated GIF of one cycle, write the assembly order; write
+a report to RL_DEMO_OUT/freecad_demo.txt; quit."""
 
 import json
 import os
@@ -88,6 +90,19 @@ def run_job(job, out, lines):
     pngs.append(render(doc, view, os.path.join(out, f"{name}_exploded.png")))
     render_s = time.perf_counter() - start
     doc.recompute()      # the Motion driver puts the pins back
+    start = time.perf_counter()
+    studies = [freecad_rl.plot_motion(doc, os.path.join(out, f"{name}_motion.png")),
+               freecad_rl.export_motion_csv(doc, os.path.join(out, f"{name}_motion.csv"))]
+    lines.append(f"  motion study ({time.perf_counter() - start:.1f} s): joint angles, tool "
+                 "speed and clearance over the cycle: "
+                 + ", ".join(os.path.basename(p) for p in studies))
+    curve = freecad_rl.make_tool_path_curve(doc)
+    frames = freecad_rl.make_pose_frames(doc, 12)
+    lines.append(f"  tool path as a BSpline (degree {curve.Shape.Edges[0].Curve.Degree}) and "
+                 f"{len(frames.Group)} tool frames as placements, in the FCStd")
+    start = time.perf_counter()
+    gif = freecad_rl.export_animation(doc, os.path.join(out, f"{name}.gif"), view="Isometric")
+    lines.append(f"  animation ({time.perf_counter() - start:.1f} s): {os.path.basename(gif)}")
     fcstd = os.path.join(out, f"{name}.FCStd")
     doc.saveAs(fcstd)
     sizes = sum(os.path.getsize(p) for p in exported.paths)

@@ -5,6 +5,7 @@ The make_*/export_*/load_*/save_* functions are what GUI commands call and what 
 the Python console use (freecadcmd works too).
 """
 
+from .animation import export_animation
 from .line_model import make_line_model, mechanism_of
 from .files import load_mechanism_file, open_mechanism_file, save_mechanism_file
 from .mechanism_document import make_mechanism, mechanism_parts, printable_scale
@@ -14,7 +15,9 @@ from .clearance_doc import (clearance_report, make_collision_free, physical_part
                             printed_parts, solid_sweep)
 from .mechanism_document import (current_mechanism, find_motion, joint_pins, motion_of,
                                  motions, upgrade_document)
+from .motion_study_doc import document_motion_table, export_motion_csv, plot_motion
 from .printing import prepare_print
+from .tool_path_geometry import make_pose_frames, make_tool_path_curve
 from .workflow import (collision_report, make_mechanism_from_polynomials,
                        make_mechanism_from_poses, physical_mechanism, poses_from_placements,
                        set_angle, set_connection_point_mm, store_physical_model)
@@ -28,4 +31,5 @@ __all__ = ["make_mechanism", "make_line_model", "mechanism_of", "mechanism_parts
            "clearance_report", "make_collision_free", "printed_parts", "physical_parts",
            "solid_sweep", "joint_pins", "prepare_print", "export_plates",
            "export_parts_list", "upgrade_document", "motions", "motion_of", "find_motion",
-           "current_mechanism"]
+           "current_mechanism", "plot_motion", "export_motion_csv", "document_motion_table",
+           "make_tool_path_curve", "make_pose_frames", "export_animation"]

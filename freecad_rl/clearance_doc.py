@@ -19,12 +19,14 @@ from kinematics.bodies import JOINT_STYLES, PHYSICAL_DEFAULTS, PhysicalParameter
 from kinematics.clearance import body_model, clearance
 from kinematics.collision_free import collision_free_design
 
-from .mechanism_document import current_mechanism, joint_pins, mechanism_parts
+from . import preferences
+from .mechanism_document import PREFERENCE, current_mechanism, joint_pins, mechanism_parts
 from .undo import transaction
 from .workflow import _quantity, connection_points_mm
 
-__all__ = ["printed_parts", "physical_parts", "clearance_report", "make_collision_free", "document_mechanism",
-           "sheet_physical_parameters", "solid_sweep"]
+__all__ = ["printed_parts", "physical_parts", "clearance_report", "make_collision_free",
+           "document_mechanism", "document_body_model", "sheet_physical_parameters",
+           "solid_sweep"]
 
 
 def printed_parts(doc, motion=None):
@@ -50,19 +52,32 @@ def document_mechanism(doc, motion=None):
     return motion.Proxy.mechanism(motion), float(motion.Scale)
 
 
-def clearance_report(doc, margin=1.0, motion=None):
+def _margin(margin):
+    """A margin (mm) as given, or the user's preference for PREFERENCE."""
+    return preferences.defaults()["margin"] if margin is PREFERENCE else float(margin)
+
+
+def clearance_report(doc, margin=PREFERENCE, motion=None):
     """Certified clearance of the printed parts over the full cycle (a
     kinematics.clearance.ClearanceResult): .min_clearance (mm), .lower_bound (mm, proven),
     .pairs (part labels, min clearance in mm, angle in degrees, interference intervals in
-    degrees), computed from the document's current cells.  ValueError for a mechanism that
-    is incomplete or out of date."""
+    degrees), computed from the document's current cells; `margin` (mm) defaults to the
+    user's preference.  ValueError for a mechanism that is incomplete or out of date."""
+    mechanism, scale, model = document_body_model(doc, motion)
+    return clearance(mechanism, scale, model, margin=_margin(margin))
+
+
+def document_body_model(doc, motion=None):
+    """(mechanism, scale in mm per unit, kinematics.clearance.CapsuleModel of the printed
+    parts, labelled as in the document) from the current cells; ValueError for a mechanism
+    that is incomplete or out of date."""
     motion, links, _ = current_mechanism(doc, motion)
     mechanism, scale = document_mechanism(doc, motion)
     pins = {pin.JointIndex: pin.Label for pin in joint_pins(doc, motion)}
     model = body_model(mechanism, scale, [link.Proxy.dimensions(link) for link in links],
                        labels=[link.Label for link in links],
                        pin_labels=[pins.get(j, f"Pin{j}") for j in range(len(links))])
-    return clearance(mechanism, scale, model, margin=float(margin))
+    return mechanism, scale, model
 
 
 def sheet_physical_parameters(sheet):
@@ -76,9 +91,10 @@ def sheet_physical_parameters(sheet):
                                  for name, _, _ in PHYSICAL_DEFAULTS})
 
 
-def make_collision_free(doc, margin=1.0, progress=None, motion=None):
+def make_collision_free(doc, margin=PREFERENCE, progress=None, motion=None):
     """Search connection points and hub stacking so that every pair of printed parts keeps
-    `margin` mm over the cycle (kinematics.collision_free), write them into the Design
+    `margin` mm (default: the user's preference) over the cycle
+    (kinematics.collision_free), write them into the Design
     sheet and the mechanism data, recompute: one undo step.  progress(fraction, text) as for
     collision_free_design (return False to cancel: SearchCancelled, the document untouched).
     Returns the CollisionFreeDesign; ValueError (best clearance, a scale that works) when no
@@ -87,7 +103,7 @@ def make_collision_free(doc, margin=1.0, progress=None, motion=None):
     motion, links, sheet = current_mechanism(doc, motion)
     mechanism, scale = document_mechanism(doc, motion)
     result = collision_free_design(mechanism, scale, sheet_physical_parameters(sheet),
-                                   margin=float(margin), joint_length=None,
+                                   margin=_margin(margin), joint_length=None,
                                    connection_points=connection_points_mm(doc, motion),
                                    progress=progress)
     cells = [(sheet, sheet.getCellFromAlias(f"cp{which}_{i}"))

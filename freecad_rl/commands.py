@@ -16,6 +16,7 @@ import FreeCADGui as Gui
 from . import export, mechanism_document, resources, task_panels, workflow
 from .files import open_mechanism_file, save_mechanism_file
 from .task_panels import widgets
+from .task_panels.animation_export import AnimationExportPanel
 
 MECHANISM_FILTER = "Mechanism files (*.json);;All files (*)"
 
@@ -43,6 +44,30 @@ def _chosen_motion(doc, title):
     if motion is None:
         _show_error(title, "The active document has no Rational Linkages mechanism.")
     return motion
+
+
+def _document_and_motion(doc, motion, title):
+    """(document, Motion driver) a command acts on: the given ones, else the active
+    document and its chosen mechanism (_chosen_motion); motion None after a message."""
+    doc = doc or App.ActiveDocument
+    return doc, motion or _chosen_motion(doc, title)
+
+
+def _act_busy(title, doc, motion, act):
+    """act(doc, motion) on the chosen mechanism (_document_and_motion) with the busy cursor:
+    its result, or None after an error (shown in a message box titled `title`)."""
+    from PySide import QtCore, QtGui
+    doc, motion = _document_and_motion(doc, motion, title)
+    if motion is None:
+        return None
+    QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
+    try:
+        return act(doc, motion)
+    except Exception as exc:  # noqa: BLE001 - shown to the user
+        _show_error(title, task_panels.error_text(exc))
+        return None
+    finally:
+        QtGui.QApplication.restoreOverrideCursor()
 
 
 def _no_panel_open():
@@ -128,14 +153,14 @@ class _MechanismPanelCommand(_PanelCommand):
     def IsActive(self):
         return _has_mechanism() and _no_panel_open()
 
-    def Activated(self, doc=None, motion=None):
+    def Activated(self, doc=None, motion=None, **options):
         """Open the panel on `motion`'s mechanism (default: the selected one, or the
-        document's only one); returns it (None after an error, which is shown)."""
-        doc = doc or App.ActiveDocument
-        motion = motion or _chosen_motion(doc, self.NAME)
+        document's only one), with the panel's `options`; returns it (None after an error,
+        which is shown)."""
+        doc, motion = _document_and_motion(doc, motion, self.NAME)
         if motion is None:
             return None
-        return self._open(doc, motion=motion)
+        return self._open(doc, motion=motion, **options)
 
 
 class AnimateCommand(_MechanismPanelCommand):
@@ -147,6 +172,26 @@ class AnimateCommand(_MechanismPanelCommand):
                 "MenuText": "&Animate mechanism...",
                 "ToolTip": "Move the mechanism along its motion: angle slider of the driving "
                            "joint (0-360\N{DEGREE SIGN}), play/pause, speed and loop"}
+
+
+class ExportAnimationCommand(_MechanismPanelCommand):
+    """The Export animation panel (GIF or MP4 of one cycle, progress and Cancel); macros
+    call animation.export_animation."""
+
+    PANEL = AnimationExportPanel
+    NAME = "Export animation"
+
+    def GetResources(self):
+        return {"Pixmap": resources.icon_path("ExportAnimation.svg"),
+                "MenuText": "Export a&nimation...",
+                "ToolTip": "Render one full turn of the driving joint from the 3D view into "
+                           "an animated GIF or an MP4 video (frames, frames per second, "
+                           "size, view), with progress and Cancel"}
+
+    def Activated(self, doc=None, motion=None, path=None):
+        """Open the panel (returned), its file `path` if given (default: <document>.gif
+        beside the document); None after an error, which is shown."""
+        return super().Activated(doc, motion, path=path)
 
 
 class CollisionCheckCommand(_MechanismPanelCommand):
@@ -208,24 +253,71 @@ class ExportCommand(_MechanismPanelCommand):
         3MF and return the paths written (None after an error, which is shown)."""
         if folder is None:
             return super().Activated(doc, motion)
-        from PySide import QtCore, QtGui
-        doc = doc or App.ActiveDocument
-        motion = motion or _chosen_motion(doc, self.NAME)
-        if motion is None:
+        result = _act_busy(self.NAME, doc, motion,
+                           lambda d, m: export.export_mechanism(d, folder, motion=m))
+        if result is None:
             return None
-        QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
-        try:
-            result = export.export_mechanism(doc, folder, motion=motion)
-        except Exception as exc:  # noqa: BLE001
-            QtGui.QApplication.restoreOverrideCursor()
-            _show_error(self.NAME, task_panels.error_text(exc))
-            return None
-        QtGui.QApplication.restoreOverrideCursor()
         paths = result.paths
         warnings = "".join(f"\nWarning: {w}" for w in result.warnings)
         widgets.show_info(self.NAME, f"Wrote {len(paths)} files into {folder}:\n"
                               + "\n".join(os.path.basename(p) for p in paths) + warnings)
         return paths
+
+
+# --- the motion as geometry for other workbenches ---------------------------------------------
+
+class _MechanismGeometryCommand:
+    """A command that adds geometry of a mechanism's motion to its document at once (the
+    make_* function of freecad_rl.tool_path_geometry, one undo step)."""
+
+    NAME = ""
+
+    def IsActive(self):
+        return _has_mechanism() and _no_panel_open()
+
+
+
+class ToolPathCurveCommand(_MechanismGeometryCommand):
+    NAME = "Tool path as BSpline"
+
+    def GetResources(self):
+        return {"Pixmap": resources.icon_path("ToolPathCurve.svg"),
+                "MenuText": "&Tool path as BSpline",
+                "ToolTip": "Add the path of the tool frame's origin over one cycle as an "
+                           "exact BSpline curve (a parametric feature in the Assembly that "
+                           "follows the mechanism), for use in other workbenches"}
+
+    def Activated(self, doc=None, motion=None):
+        """The ToolPathCurve feature (an existing one is kept); None after an error."""
+        from .tool_path_geometry import make_tool_path_curve
+        return _act_busy(self.NAME, doc, motion,
+                         lambda d, m: make_tool_path_curve(d, motion=m))
+
+
+class PoseFramesCommand(_MechanismGeometryCommand):
+    NAME = "Tool frames as placements"
+    DEFAULT_COUNT = 12
+
+    def GetResources(self):
+        return {"Pixmap": resources.icon_path("PoseFrames.svg"),
+                "MenuText": "Tool frames as p&lacements...",
+                "ToolTip": "Add a \"Poses\" group of small coordinate frames: the tool frame "
+                           "at a number of driving angles over one cycle, each a Placement "
+                           "for use in other workbenches"}
+
+    def Activated(self, count=None, doc=None, motion=None):
+        """The "Poses" group of `count` frames (asked in a dialog when None, default
+        DEFAULT_COUNT); None when the dialog is cancelled or after an error (shown)."""
+        from .tool_path_geometry import MAX_POSE_FRAMES, make_pose_frames
+        if count is None:
+            from PySide import QtGui
+            count, ok = QtGui.QInputDialog.getInt(
+                _main_window(), self.NAME, "Number of tool frames, at equal steps of the "
+                "driving angle over one turn:", self.DEFAULT_COUNT, 1, MAX_POSE_FRAMES, 1)
+            if not ok:
+                return None
+        return _act_busy(self.NAME, doc, motion,
+                         lambda d, m: make_pose_frames(d, count, motion=m))
 
 
 # --- files ------------------------------------------------------------------------------------
@@ -311,11 +403,15 @@ COMMANDS = {
     "RL_MakeCollisionFree": MakeCollisionFreeCommand(),
     "RL_EditPhysicalModel": EditPhysicalModelCommand(),
     "RL_Export": ExportCommand(),
+    "RL_ExportAnimation": ExportAnimationCommand(),
+    "RL_ToolPathCurve": ToolPathCurveCommand(),
+    "RL_PoseFrames": PoseFramesCommand(),
 }
 TOOLBAR_COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "Separator",
                     "RL_NewFromPolynomial", "RL_NewFromPoses", "Separator",
-                    "RL_Animate", "RL_CollisionCheck", "RL_MakeCollisionFree",
-                    "RL_EditPhysicalModel", "RL_Export"]
+                    "RL_Animate", "RL_ExportAnimation", "RL_CollisionCheck",
+                    "RL_MakeCollisionFree", "RL_EditPhysicalModel", "RL_Export", "Separator",
+                    "RL_ToolPathCurve", "RL_PoseFrames"]
 MENU_COMMANDS = TOOLBAR_COMMANDS
 
 

@@ -65,6 +65,11 @@ PREFERENCE = object()
 #: Sizes (mm) a linkage may have: the home line model's extent at the scale given.
 MIN_SIZE_MM = 1.0
 MAX_SIZE_MM = MAX_LENGTH
+#: The part sizes that follow a large linkage (mm cells): above the size_for_radii preference
+#: (mm across), they grow in proportion to the linkage's size.  The fits (clearance,
+#: axial_gap, snap_lip) are the printer's tolerances and stay.
+SIZE_FOLLOWING_CELLS = ("hub_radius", "pin_radius", "arm_radius", "pin_head_radius",
+                        "pin_head_height")
 #: The printer's build volume (mm): cells of the Design sheet.
 BED_DEFAULTS = (("bed_x", 220.0, "printer bed width"), ("bed_y", 220.0, "printer bed depth"),
                 ("bed_z", 250.0, "printer build height"))
@@ -500,7 +505,8 @@ def _tool_path_shape(mechanism, scale, samples=361):
     return Part.makePolygon(points + [points[0]])
 
 
-def _tool_frame_shape(length):
+def tool_frame_shape(length):
+    """A coordinate frame marker: three lines of `length` (mm) along its x, y and z axes."""
     edges = [Part.LineSegment(App.Vector(0, 0, 0), App.Vector(*(np.eye(3)[k] * length))).toShape()
              for k in range(3)]
     return Part.Compound(edges)
@@ -539,6 +545,7 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=PREFERENCE,
         joint_length = preferred["joint_length"]
     if margin is PREFERENCE:
         margin = preferred["margin"]
+    given = set(cells or {})
     cells = _check_cells(mechanism, cells, joint_length)
     if mechanism.document is not None:   # a file's section: the document holds it now
         mechanism = RationalMechanism.from_dict(mechanism.to_dict(document=False))
@@ -546,9 +553,11 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=PREFERENCE,
     if not automatic:
         check_scale(mechanism, scale)
     bed = _bed_size(cells)
-    physical = _physical(cells)
     if automatic:
         scale = automatic_scale(mechanism, joint_length, cells)
+    cells = size_following_cells(cells, home_extent(mechanism) * scale,
+                                 preferred["size_for_radii"], fixed=given)
+    physical = _physical(cells)
     design = mechanism.get_design(scale, joint_length)  # validates scale and joint_length
     if collision_free:
         from kinematics.collision_free import collision_free_design
@@ -572,6 +581,15 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=PREFERENCE,
         motion = _build(mechanism, doc, scale, design, cells)
         doc.recompute()
     return motion
+
+
+def size_following_cells(cells, size, size_for_radii, fixed=()):
+    """`cells` with SIZE_FOLLOWING_CELLS (but those named in `fixed`) times
+    max(1, size / size_for_radii): a linkage `size` mm across that is larger than
+    `size_for_radii` mm gets proportionally thicker hubs, pins and arms."""
+    factor = max(1.0, size / size_for_radii)
+    return {name: value * factor if name in SIZE_FOLLOWING_CELLS and name not in fixed
+            else value for name, value in cells.items()}
 
 
 def _check_cells(mechanism, cells, joint_length):
@@ -710,7 +728,7 @@ def _build(mechanism, doc, scale, design, cells):
     _add_pins(doc, motion, sheet, links, assembly)
     tool_frame = doc.addObject("Part::Feature", "ToolFrame")
     tool_frame.Label = "ToolFrame"
-    tool_frame.Shape = _tool_frame_shape(0.2 * PRINTABLE_SIZE_MM)
+    tool_frame.Shape = tool_frame_shape(0.2 * PRINTABLE_SIZE_MM)
     motion.ToolFrameName = tool_frame.Name
     joint_axes = make_line_model(mechanism, doc, scale=scale, name="JointAxes")
     joint_axes.Label = "JointAxes"
@@ -770,7 +788,8 @@ def motions(doc):
     return [] if doc is None else [o for o in doc.Objects if proxy_type(o) == MOTION_TYPE]
 
 
-def _same(a, b):
+def same_object(a, b):
+    """Whether a and b are the same document object (None is no object)."""
     return a is not None and b is not None and a.Document == b.Document and a.Name == b.Name
 
 
@@ -816,7 +835,8 @@ def motion_of(obj):
     if kind in (LINK_TYPE, PIN_TYPE):
         return getattr(obj, "Motion", None)
     for motion in motions(obj.Document):
-        if _same(obj, design_sheet(motion)) or _same(obj, mechanism_assembly(motion)):
+        if same_object(obj, design_sheet(motion)) or \
+                same_object(obj, mechanism_assembly(motion)):
             return motion
     group = obj.getParentGeoFeatureGroup()
     return motion_of(group) if group is not None else None

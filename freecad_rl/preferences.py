@@ -20,10 +20,13 @@ GROUP = "Rational Linkages"
 PAGE_UI = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                        "resources", "ui", "preferences.ui")
 #: Fallbacks when nothing is stored: joint length (mm), collision margin (mm), animation
-#: speed (degrees per second); the others are PHYSICAL_DEFAULTS and BED_DEFAULTS.
+#: speed (degrees per second), the size (mm across) above which hubs, pins and arms grow
+#: with the linkage (mechanism_document.SIZE_FOLLOWING_CELLS); the others are
+#: PHYSICAL_DEFAULTS and BED_DEFAULTS.
 JOINT_LENGTH = 41.0
 MARGIN = 1.0
 ANIMATION_SPEED = 90.0
+SIZE_FOR_RADII = 250.0
 _MAX_MM = 1000.0
 _BED = (10.0, 10000.0)
 
@@ -35,7 +38,8 @@ def limits():
     """name -> (fallback, minimum, maximum) of the numeric defaults (mm; the animation
     speed in degrees per second)."""
     from .mechanism_document import BED_DEFAULTS  # lazy: no import cycle
-    table = {"joint_length": (JOINT_LENGTH, 1.0, _MAX_MM)}
+    table = {"joint_length": (JOINT_LENGTH, 1.0, _MAX_MM),
+             "size_for_radii": (SIZE_FOR_RADII, 10.0, 10000.0)}
     table.update((name, (value, MIN_FEATURE, _MAX_MM)) for name, value, _ in PHYSICAL_DEFAULTS)
     table.update((name, (value,) + _BED) for name, value, _ in BED_DEFAULTS)
     table["margin"] = (MARGIN, 0.0, 100.0)
@@ -66,8 +70,9 @@ def _check(name, value, table):
 
 
 def defaults():
-    """Dict of the current defaults: joint_style, joint_length, the physical cells
-    (kinematics.bodies.PHYSICAL_DEFAULTS), bed_x/y/z, margin and animation_speed.
+    """Dict of the current defaults: joint_style, joint_length, size_for_radii, the
+    physical cells (kinematics.bodies.PHYSICAL_DEFAULTS), bed_x/y/z, margin and
+    animation_speed.
     A value that is missing or out of range in the store gives the built-in fallback."""
     group, table = _group(), limits()
     index = group.GetInt("joint_style", 0)

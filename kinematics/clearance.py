@@ -46,12 +46,13 @@ import numpy as np
 
 from .bodies import LinkLayout
 from .dual_quaternion import DualQuaternion
-from .limits import real_number
+from .limits import MAX_MAGNITUDE, float_array, real_number
 from .physical import dh_frames, link_frames, segment_distance
 
 __all__ = ["CapsuleModel", "ClearancePair", "ClearanceResult", "body_model", "line_model",
            "placed_capsules", "link_home_frames",
-           "joint_rate_bounds", "clearance", "GRID_SAMPLES", "DEFAULT_TOL"]
+           "joint_rate_bounds", "clearance", "clearance_by_angle", "GRID_SAMPLES",
+           "DEFAULT_TOL"]
 
 #: Samples of joint 0's angle in the first grid (the bisection adds more where needed).
 GRID_SAMPLES = 32
@@ -433,6 +434,20 @@ class ClearanceResult:
             lines.append(f"  {p.parts[0]}-{p.parts[1]}: {p.min_clearance:.3f} mm at "
                          f"{p.angle:.1f}\N{DEGREE SIGN}; below {self.margin:g} mm over {spans}")
         return "\n".join(lines)
+
+
+def clearance_by_angle(mechanism, scale, model, angles_deg):
+    """Smallest clearance (mm) of the checked capsule pairs of a CapsuleModel at
+    each driving angle (degrees), shape (T,): the function that kinematics.clearance
+    samples, for plots and tables.  A sampled curve: the certified numbers (a proven lower
+    bound over the whole cycle) are clearance()'s.  inf where no pair is checked."""
+    scale = real_number(scale, "scale (mm per unit)", 0.0, MAX_MAGNITUDE, low_open=True)
+    angles = float_array(angles_deg, "the driving angles (degrees)").reshape(-1)
+    if not np.all(np.isfinite(angles)):
+        raise ValueError("the driving angles (degrees) must be finite")
+    if len(model.pairs) == 0:
+        return np.full(len(angles), np.inf)
+    return _Evaluator(mechanism, scale, model).grid(np.radians(angles)).min(axis=0)
 
 
 def clearance(mechanism, scale, model, margin=1.0, tol=DEFAULT_TOL, samples=GRID_SAMPLES):

@@ -36,7 +36,7 @@ CRITICAL_VALUE_TOL = 1e-12
 REPEATED_ROOT_TOL = 1e-5
 #: Relative size of the dual scalar part and of the Study residual of a float factor
 #: below which it counts as revolute.
-REVOLUTE_RTOL = 1e-9
+REVOLUTE_RTOL = 1e-8
 #: Relative residual allowed between the product of float factors and the curve.
 VERIFY_RTOL = 1e-8
 
@@ -54,7 +54,7 @@ class MotionFactorization:
         """From the h_i (DualQuaternions or 8-vectors).  ValueError unless every t - h_i is
         a revolute factor: non-zero primal vector part, zero dual scalar part and the
         primal and dual vector parts orthogonal (so that N(t - h_i) is real for every t),
-        exactly for exact factors, to 1e-9 relative for float ones; and unless there are at
+        exactly for exact factors, to REVOLUTE_RTOL relative for float ones; and unless there are at
         most MAX_DEGREE factors within the size caps (limits)."""
         try:
             factors = list(factors)
@@ -167,9 +167,32 @@ class FactorizationProvider:
                              "(all_factorizations=False)")
         quadratics = _norm_quadratics(monic)
         forward = tuple(range(n))
-        orders = (itertools.permutations(forward) if all_factorizations
-                  else [forward, forward[::-1]] if n > 1 else [forward])
-        return [_factorize_in_order(c, [quadratics[k] for k in order]) for order in orders]
+        if all_factorizations:
+            return [_factorize_in_order(c, [quadratics[k] for k in order])
+                    for order in itertools.permutations(forward)]
+        if n == 1:
+            return [_factorize_in_order(c, quadratics)]
+        return _order_and_reverse(c, quadratics)
+
+
+def _order_and_reverse(c, quadratics):
+    """Two factorizations of c, from the quadratics in one order and in the reverse order
+    (a 2n-R loop).  The sorted order first; when floats fail a check there (norm roots of
+    very different sizes make some orders ill-conditioned), its cyclic shifts, so at most n
+    pairs are tried.  The first pair that passes; else the first pair's error."""
+    n = len(quadratics)
+    exact = c.dtype == object and all(q.dtype == object for q in quadratics)
+    first_error = None
+    for shift in range(n):
+        order = [(k + shift) % n for k in range(n)]
+        try:
+            return [_factorize_in_order(c, [quadratics[k] for k in ordering])
+                    for ordering in (order, order[::-1])]
+        except ValueError as exc:
+            if exact:
+                raise
+            first_error = first_error or exc
+    raise first_error
 
 
 def _check_revolute(h, index):

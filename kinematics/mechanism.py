@@ -13,14 +13,13 @@ import math
 import numbers
 import os
 import re
-import stat
 from fractions import Fraction
 
 import numpy as np
 
 from . import collision, physical
 from .dual_quaternion import DualQuaternion, dual_quaternion_multiply
-from .atomic_file import write_atomically
+from .atomic_file import read_text_file, write_atomically
 from .factorization import MotionFactorization
 from .bodies import JOINT_STYLES, MAX_LENGTH, PHYSICAL_DEFAULTS
 from .limits import MAX_FILE_BYTES, MAX_MAGNITUDE, MAX_NESTING, check_parameters, real_number
@@ -195,6 +194,12 @@ class RationalMechanism:
         """C(t) of the tool link (unit primal part)."""
         return self.link_poses(t)[self._n - 1]
 
+    def joint_angles(self, t):
+        """Angle of every joint in radians in [0, 2 pi), shape (N,) + shape(t), in closed
+        form from the factorization (see kinematics.motion_study.joint_angles)."""
+        from .motion_study import joint_angles  # motion_study imports this module
+        return joint_angles(self, t)
+
     # --- physical model ------------------------------------------------------------------
     @property
     def connection_points(self):
@@ -346,24 +351,7 @@ class RationalMechanism:
         (also: not a regular file, above limits.MAX_FILE_BYTES, JSON nested deeper than
         limits.MAX_NESTING); OSError naming the path when it cannot be read."""
         path = os.fspath(path)
-        try:
-            if not stat.S_ISREG(os.stat(path).st_mode):  # before open: a FIFO would block
-                raise ValueError(f"{path}: not a regular file")
-            with open(path, "rb") as fh:
-                if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
-                    raise ValueError(f"{path}: not a regular file")
-                raw = fh.read(MAX_FILE_BYTES + 1)
-        except IsADirectoryError:
-            raise ValueError(f"{path}: not a regular file (a folder)") from None
-        except OSError as exc:
-            raise OSError(exc.errno, f"cannot read {path}: {exc.strerror or exc}") from None
-        if len(raw) > MAX_FILE_BYTES:
-            raise ValueError(f"{path}: larger than {MAX_FILE_BYTES // 1024} KiB, the cap for a "
-                             "mechanism file")
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError:
-            raise ValueError(f"{path}: not a valid mechanism file (not UTF-8 text)") from None
+        text = read_text_file(path, MAX_FILE_BYTES, "mechanism file")
         try:
             data = _load_json(text)
             return cls.from_dict(data)

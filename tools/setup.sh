@@ -13,6 +13,17 @@ command -v xvfb-run >/dev/null 2>&1 || need_apt+=(xvfb xauth)
 /usr/bin/python3 -m pip --version >/dev/null 2>&1 || need_apt+=(python3-pip)
 # scipy (the collision-free search): Debian's, built against the release's own numpy
 /usr/bin/python3 -c 'import scipy.optimize' >/dev/null 2>&1 || need_apt+=(python3-scipy)
+# ffmpeg: MP4 animation export (GIF needs only Pillow, which FreeCAD pulls in)
+command -v ffmpeg >/dev/null 2>&1 || need_apt+=(ffmpeg)
+# QtTest for the PySide that FreeCAD uses (the GUI tests send real key and mouse events);
+# only where the release packages it
+for pyside in PySide2 PySide6; do
+    if /usr/bin/python3 -c "import $pyside" >/dev/null 2>&1 \
+            && ! /usr/bin/python3 -c "import $pyside.QtTest" >/dev/null 2>&1; then
+        package="python3-${pyside,,}.qttest"
+        apt-cache show "$package" >/dev/null 2>&1 && need_apt+=("$package")
+    fi
+done
 if [ ${#need_apt[@]} -gt 0 ]; then
     echo "setup: installing Debian packages: ${need_apt[*]}" >&2
     $sudo_cmd apt-get update -qq >&2

@@ -23,9 +23,9 @@ fi
 suite=trixie
 root="$(realpath -m "${RL_FREECAD1_ROOT:-/var/cache/rational-linkages/trixie-root}")"
 checkout_in_root=/work/checkout
-apt_packages=(freecad xvfb xauth python3-pip python3-scipy ca-certificates)
+apt_packages=(freecad xvfb xauth python3-pip python3-scipy ffmpeg ca-certificates)
 # What the root was built from; a change here (or a missing stamp) re-provisions it.
-recipe="rational-linkages FreeCAD 1.0 root v2: suite=$suite packages=${apt_packages[*]}"
+recipe="rational-linkages FreeCAD 1.0 root v3: suite=$suite packages=${apt_packages[*]}"
 stamp="$root/.rational-linkages-root"
 
 log() { echo "test-freecad1: $*" >&2; }
@@ -192,7 +192,7 @@ in_root --with-checkout /bin/bash -c '
         "tests/freecad tests/gui ==="
     tools/setup.sh >/dev/null  # pip needs the network; the tests do not
     # own network namespace: X displays (abstract sockets) of the host cannot clash with ours
-    exec unshare --net tools/run.sh /usr/bin/python3 -m pytest tests/freecad tests/gui "$@"
+    exec unshare --net tools/run.sh /usr/bin/python3 -m pytest --durations=25 tests/freecad tests/gui "$@"
 ' test-freecad1 "$@"
 rc=$?
 set -e

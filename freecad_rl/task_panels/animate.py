@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Animate a mechanism: angle slider, play / pause, speed, loop."""
+"""Animate a mechanism: angle slider, play / pause, speed, loop, and the plot of every
+joint's angle against the driving angle with a cursor at the current angle."""
 
 import collections
 import time
@@ -7,9 +8,13 @@ import time
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
-from .. import workflow
+from kinematics.motion_plot import draw_joint_angles
+from kinematics.motion_study import motion_table
+
+from .. import preferences, workflow
+from ..clearance_doc import document_mechanism
 from ..mechanism_document import mechanism_parts
-from .widgets import Panel, UndoStep, error_text, set_status, spin
+from .widgets import Panel, UndoStep, error_text, plot_canvas, set_status, spin
 
 HINT = "Drag the slider, type an angle or press Play."
 
@@ -38,9 +43,15 @@ class AnimatePanel(Panel):
     """Angle slider (0-360 degrees of joint 0), play/pause, speed, loop.  OK keeps the angle,
     Cancel restores the original one.  While playing, the status shows the display rate
     (the frames the 3D view painted in the last second) and the cost of a model update;
-    each step asks the 3D view for one frame, which it paints before the next step.  For
-    tests: set_angle(deg), play(), pause(), tick(dt), display_rate(), accept(), reject();
-    frame_times holds the cost (s) of each model update, shown_at the time of each."""
+    each step asks the 3D view for one frame, which it paints before the next step.  The
+    speed starts at the user's preference (animation_speed).  Below, every joint's angle
+    over the cycle (kinematics.motion_study, in closed form) with a cursor at the current
+    angle that moves with it: drawn over the plot kept from its last full draw, which is
+    not drawn again.  For tests: set_angle(deg), play(), pause(), tick(dt),
+    display_rate(), accept(), reject(); frame_times holds the cost (s) of each model
+    update, shown_at the time of each; figure, canvas, cursor and cursor_angle() (None
+    without matplotlib or a motion table: plot_note says why), table (the MotionTable
+    plotted)."""
 
     TITLE = "Animate mechanism"
     ICON = "Animate.svg"
@@ -48,6 +59,7 @@ class AnimatePanel(Panel):
     FRAME_MS = 30
     RATE_WINDOW = 1.0  # s: the display rate is measured over the last second
     STATUS_EVERY = 0.5  # s between updates of the status while playing
+    PLOT_SAMPLES = 361
 
     def __init__(self, doc, motion=None):
         super().__init__()
@@ -79,13 +91,15 @@ class AnimatePanel(Panel):
         self.play_button.setAutoDefault(False)
         self.play_button.setCheckable(True)
         self.play_button.toggled.connect(self._toggled)
-        self.speed = spin(1.0, 1440.0, 90.0, 0, "\N{DEGREE SIGN}/s", step=10.0)
+        self.speed = spin(1.0, 1440.0, preferences.defaults()["animation_speed"], 0,
+                          "\N{DEGREE SIGN}/s", step=10.0)
         self.loop = QtGui.QCheckBox("Loop")
         self.loop.setChecked(True)
         controls.addRow(self.play_button)
         controls.addRow("Speed", self.speed)
         controls.addRow(self.loop)
         self.layout.addLayout(controls)
+        self._build_plot()
         self.layout.addStretch(1)
         self._show_angle(min(max(self.original_angle, 0.0), 360.0))
         self.slider.valueChanged.connect(lambda v: self.set_angle(v / 10.0))
@@ -94,6 +108,65 @@ class AnimatePanel(Panel):
         self.timer.setTimerType(QtCore.Qt.PreciseTimer)
         self.timer.setInterval(self.FRAME_MS)
         self.timer.timeout.connect(self.tick)
+
+    def _build_plot(self):
+        """The joint-angle plot (or a note saying why there is none)."""
+        self.figure = self.canvas = self.cursor = self.table = None
+        self._plot_background = None
+        group = QtGui.QGroupBox("Joint angles over one turn of joint 0")
+        box = QtGui.QVBoxLayout(group)
+        try:
+            mechanism, scale = document_mechanism(self.doc, self.motion)
+            table = motion_table(mechanism, self.PLOT_SAMPLES, scale)
+            figure, canvas = plot_canvas()
+            if figure is None:
+                raise ValueError(f"matplotlib is not available ({canvas})")
+            axes = figure.add_subplot(111)
+            self.cursor = draw_joint_angles(axes, table, self._cursor_angle())
+            self.cursor.set_animated(True)  # not in a full draw: blitted over the plot
+            figure.tight_layout(pad=0.4)
+        except Exception as exc:  # noqa: BLE001 - the panel works without its plot
+            self.cursor = None
+            self.plot_note = f"No joint-angle plot: {error_text(exc)}"
+            note = QtGui.QLabel(self.plot_note)
+            note.setWordWrap(True)
+            box.addWidget(note)
+        else:
+            self.plot_note = ""
+            self.figure, self.canvas, self.table = figure, canvas, table
+            canvas.mpl_connect("draw_event", self._plot_drawn)
+            canvas.setToolTip("Every joint's angle against the driving angle (joint 0); "
+                              "the cursor is the current angle")
+            box.addWidget(canvas)
+        self.layout.addWidget(group)
+
+    def _cursor_angle(self):
+        return min(max(float(self.motion.Angle), 0.0), 360.0)
+
+    def _plot_drawn(self, event):
+        """After a full draw of the plot (shown, resized): keep it without the cursor,
+        then draw the cursor into it (the canvas shows it when the draw is painted)."""
+        self._plot_background = self.canvas.copy_from_bbox(self.figure.bbox)
+        self.cursor.axes.draw_artist(self.cursor)
+
+    def _move_cursor(self):
+        """The cursor at the current angle: the plot kept from its last full draw, the
+        cursor drawn over it (under a millisecond; a full draw takes tens), shown with
+        the slider's next paint (update, not a repaint of its own)."""
+        if self.cursor is None or self.closed:
+            return
+        deg = self._cursor_angle()
+        self.cursor.set_xdata([deg, deg])
+        if self._plot_background is None:  # not drawn yet
+            self.canvas.draw_idle()
+            return
+        self.canvas.restore_region(self._plot_background)
+        self.cursor.axes.draw_artist(self.cursor)
+        self.canvas.update()
+
+    def cursor_angle(self):
+        """Where the plot's cursor is (degrees), or None without a plot."""
+        return None if self.cursor is None else float(self.cursor.get_xdata()[0])
 
     def _show_angle(self, deg):
         """The slider and the spin box at `deg`; a widget already there is not redrawn."""
@@ -121,6 +194,7 @@ class AnimatePanel(Panel):
             set_status(self.status, f"Cannot move: {error_text(exc)}", False)
             return False
         self._show_angle(deg)
+        self._move_cursor()
         now = time.perf_counter()
         self.frame_times.append(now - start)
         self.shown_at.append(now)

@@ -8,10 +8,10 @@ import FreeCAD as App
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
-from .. import clearance_doc, workflow
+from .. import clearance_doc, preferences, workflow
 from ..mechanism_document import mechanism_parts
-from .widgets import (ERROR_COLOR, Panel, UndoStep, button, debounce, error_text, set_status,
-                      spin, status_label)
+from .widgets import (ERROR_COLOR, Panel, UndoStep, button, debounce, error_text,
+                      plot_canvas, set_status, spin, status_label)
 
 
 def _highlight_links(doc, links):
@@ -82,23 +82,6 @@ def fill_pairs(tree, report):
     for col in range(3):
         tree.resizeColumnToContents(col)
     tree.blockSignals(False)
-
-
-def _clearance_canvas():
-    """(Figure, Qt canvas widget) of matplotlib, or (None, reason) when it is missing."""
-    try:
-        from matplotlib.figure import Figure
-        try:  # matplotlib >= 3.5: the Qt binding that is loaded (Qt5 or Qt6)
-            from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg as Canvas
-        except ImportError:
-            from matplotlib.backends.backend_qt5agg import FigureCanvasQTAgg as Canvas
-    except Exception as exc:  # noqa: BLE001 - any import problem: no plot, panel works
-        return None, f"{type(exc).__name__}: {exc}"
-    figure = Figure(figsize=(4.0, 2.6), dpi=90)
-    canvas = Canvas(figure)
-    canvas.setMinimumHeight(230)
-    canvas.setSizePolicy(QtGui.QSizePolicy.Expanding, QtGui.QSizePolicy.Expanding)
-    return figure, canvas
 
 
 def _plot_clearance(figure, report, samples=360):
@@ -179,7 +162,7 @@ class CollisionPanel(Panel):
         group = QtGui.QGroupBox("Certified clearance of the printed parts")
         box = QtGui.QVBoxLayout(group)
         form = QtGui.QFormLayout()
-        self.margin = spin(0.0, 100.0, 1.0, 2, " mm", step=0.5)
+        self.margin = spin(0.0, 100.0, preferences.defaults()["margin"], 2, " mm", step=0.5)
         self.margin.setToolTip("Clearance the printed parts should keep; the spans of the "
                                "cycle where a pair may come closer are listed")
         form.addRow("Margin", self.margin)
@@ -188,7 +171,7 @@ class CollisionPanel(Panel):
         self.pairs.setMaximumHeight(140)
         self.pairs.currentItemChanged.connect(self._pair_changed)
         box.addWidget(self.pairs)
-        self.figure, canvas = _clearance_canvas()
+        self.figure, canvas = plot_canvas()
         if self.figure is None:
             self.canvas = None
             note = QtGui.QLabel(f"No clearance plot: matplotlib is not available ({canvas}).")

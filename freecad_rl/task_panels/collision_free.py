@@ -1,15 +1,14 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Make collision-free: search connection points for a margin, with progress and Cancel."""
 
-import time
-
 import FreeCAD as App
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
-from .. import clearance_doc
+from .. import clearance_doc, preferences
 from ..mechanism_document import mechanism_parts
 from .collision import clearance_summary, fill_pairs, pairs_tree
-from .widgets import LongWorkPanel, button, error_text, set_status, spin, standard_buttons
+from .widgets import LongWorkPanel, error_text, set_status, spin, standard_buttons
+
 
 class CollisionFreePanel(LongWorkPanel):
     """Search connection points so that every pair of printed parts keeps the margin over
@@ -37,18 +36,12 @@ class CollisionFreePanel(LongWorkPanel):
         intro.setWordWrap(True)
         self.layout.addWidget(intro)
         form = QtGui.QFormLayout()
-        self.margin = spin(0.0, 100.0, 1.0, 2, " mm", step=0.5)
+        self.margin = spin(0.0, 100.0, preferences.defaults()["margin"], 2, " mm", step=0.5)
         self.margin.setToolTip("Smallest distance every pair of printed parts must keep")
         form.addRow("Margin", self.margin)
         self.layout.addLayout(form)
-        buttons = QtGui.QHBoxLayout()
-        self.run_button = button("Run", self.run)
-        self.cancel_button = button("Cancel", self.cancel,
-                                    "Stop the search; the document stays as it was")
-        self.cancel_button.setEnabled(False)
-        buttons.addWidget(self.run_button)
-        buttons.addWidget(self.cancel_button)
-        self.layout.addLayout(buttons)
+        self.add_run_buttons("Run", "Search and apply the design as one undo step",
+                             "Stop the search; the document stays as it was")
         self.pairs = pairs_tree()
         self.pairs.setMinimumHeight(150)
         self.layout.addWidget(self.pairs)
@@ -71,10 +64,8 @@ class CollisionFreePanel(LongWorkPanel):
         return report
 
     def _set_running(self, running):
-        self.running = running
-        self.run_button.setEnabled(not running)
+        super()._set_running(running)
         self.margin.setEnabled(not running)
-        self.cancel_button.setEnabled(running)
 
     def run(self):
         """Search with the margin and apply the design; the CollisionFreeDesign, or None
@@ -82,36 +73,25 @@ class CollisionFreePanel(LongWorkPanel):
         from kinematics.collision_free import SearchCancelled
         if self.running or self.closed:
             return None
-        self._cancel_requested = False
         self.result = None
-        self._set_running(True)
-        self.progress.setValue(0)
         margin = self.margin.value()
-        self.step_label.setText("Searching\N{HORIZONTAL ELLIPSIS}")
         set_status(self.status, f"Searching for a design with a {margin:g} mm margin"
                    "\N{HORIZONTAL ELLIPSIS}", True)
-        QtGui.QApplication.setOverrideCursor(QtCore.Qt.BusyCursor)
-        start = time.perf_counter()
         try:
-            result = clearance_doc.make_collision_free(self.doc, margin, motion=self.motion,
-                                                       progress=self._progress)
+            result, elapsed = self.run_work(
+                lambda: clearance_doc.make_collision_free(
+                    self.doc, margin, motion=self.motion, progress=self._progress),
+                "Searching\N{HORIZONTAL ELLIPSIS}")
         except SearchCancelled:
-            self.progress.setValue(0)
             self.step_label.setText("Cancelled")
             set_status(self.status, "Search cancelled: the document is unchanged.", False)
             return None
         except Exception as exc:  # noqa: BLE001 - message box and report view
-            self.progress.setValue(0)
             self.step_label.setText("No design found")
             set_status(self.status, f"No collision-free design: {error_text(exc)}", False)
             self._error(exc)
             return None
-        finally:
-            QtGui.QApplication.restoreOverrideCursor()
-            self._set_running(False)
-        elapsed = time.perf_counter() - start
         self.result = result
-        self.progress.setValue(self.PROGRESS_STEPS)
         self.step_label.setText(f"Done in {elapsed:.1f} s: applied as one undo step "
                                 "(Edit \N{RIGHTWARDS ARROW} Undo \"Make collision-free\")")
         try:  # the document's own clearance, from the cells just written

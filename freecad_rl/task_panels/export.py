@@ -3,7 +3,6 @@
 
 import html
 import os
-import time
 
 import FreeCAD as App
 from PySide import QtCore, QtGui
@@ -123,15 +122,8 @@ class ExportPanel(LongWorkPanel):
         out_form.addRow("Folder", folder_row)
         self.layout.addWidget(out)
 
-        buttons = QtGui.QHBoxLayout()
-        self.export_button = button("Export", self.run,
-                                    "Prepare every printed part and write the files")
-        self.cancel_button = button("Cancel", self.cancel,
-                                    "Stop the export (files already written stay)")
-        self.cancel_button.setEnabled(False)
-        buttons.addWidget(self.export_button)
-        buttons.addWidget(self.cancel_button)
-        self.layout.addLayout(buttons)
+        self.add_run_buttons("Export", "Prepare every printed part and write the files",
+                             "Stop the export (files already written stay)")
         self.status.setTextFormat(QtCore.Qt.RichText)
         # a long path must not widen the panel beyond the task view (it wraps, or is cut)
         self.status.setSizePolicy(QtGui.QSizePolicy.Ignored, QtGui.QSizePolicy.Preferred)
@@ -301,12 +293,11 @@ class ExportPanel(LongWorkPanel):
         return doc.toPlainText()
 
     def _set_running(self, running):
-        self.running = running
-        for widget in (self.export_button, self.plates, self.folder, self.browse_button):
+        super()._set_running(running)
+        for widget in (self.plates, self.folder, self.browse_button):
             widget.setEnabled(not running)
         self._enable_cells(not running)
         self.plate_format.setEnabled(not running and self.plates.isChecked())
-        self.cancel_button.setEnabled(running)
 
     def _progress(self, fraction, text):
         """export_mechanism's callback (see _LongWorkPanel); the last step always goes on."""
@@ -324,9 +315,7 @@ class ExportPanel(LongWorkPanel):
         error: said in the status)."""
         if self.running or self.closed:
             return None
-        self._cancel_requested = False
         self.result = None
-        self.progress_calls = 0
         self.progress.setValue(0)
         self._read_cells()  # the cells as they are now (an undo may have changed them)
         self.parts.clear()
@@ -339,17 +328,14 @@ class ExportPanel(LongWorkPanel):
             return None
         plates = self.plates.isChecked()
         plate_format = self.plate_format.currentData() if plates else "3mf"
-        self._set_running(True)
-        self.step_label.setText("Preparing the parts\N{HORIZONTAL ELLIPSIS}")
         self._show_status([(f"Exporting into {folder}\N{HORIZONTAL ELLIPSIS}", OK_COLOR)])
-        QtGui.QApplication.setOverrideCursor(QtCore.Qt.BusyCursor)
-        start = time.perf_counter()
         try:
-            result = export.export_mechanism(self.doc, folder, plates=plates,
-                                             plate_format=plate_format,
-                                             progress=self._progress, motion=self.motion)
+            result, elapsed = self.run_work(
+                lambda: export.export_mechanism(self.doc, folder, plates=plates,
+                                                plate_format=plate_format,
+                                                progress=self._progress, motion=self.motion),
+                "Preparing the parts\N{HORIZONTAL ELLIPSIS}")
         except Exception as exc:  # noqa: BLE001 - said in the status and the report view
-            self.progress.setValue(0)
             if self._cancel_requested and isinstance(exc, RuntimeError) and \
                     str(exc) == "cancelled":
                 self.step_label.setText("Cancelled")
@@ -361,12 +347,7 @@ class ExportPanel(LongWorkPanel):
                 App.Console.PrintError(f"{self.TITLE}: {text}\n")
                 self._show_status([(f"Export failed: {text}", ERROR_COLOR)])
             return None
-        finally:
-            QtGui.QApplication.restoreOverrideCursor()
-            self._set_running(False)
-        elapsed = time.perf_counter() - start
         self.result = result
-        self.progress.setValue(self.PROGRESS_STEPS)
         self.step_label.setText(f"Done in {elapsed:.1f} s")
         self._show_result(result, folder)
         App.Console.PrintMessage(f"{self.TITLE}: wrote {len(result.paths)} files into "

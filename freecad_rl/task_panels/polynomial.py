@@ -3,34 +3,42 @@
 
 from PySide import QtGui
 
-from .. import workflow
+from .. import preferences, workflow
+from ..mechanism_document import home_extent, size_following_cells
 from .widgets import Panel, button, debounce, fit_view, set_status, spin
 
-DEFAULT_JOINT_LENGTH = 41.0
 EMPTY_HINT = ("Type the eight Study parameters p0..p7 of C(t) below, or paste a coefficient "
               "table; the Study-quadric check and the factorization show here.")
 
 
 def size_text(mechanism, scale, joint_length):
-    """What the automatic scale makes of `mechanism` (workflow.suggested_scale, where the
-    workflow has it), or None when the scale is typed."""
-    suggest = getattr(workflow, "suggested_scale", None)
-    if suggest is None or mechanism is None or scale.value():
+    """The size the linkage will have (at the typed scale, or at the automatic one:
+    workflow.suggested_scale) and its hub radius there (size_following_cells), or None
+    before there is a mechanism."""
+    if mechanism is None:
         return None
     try:
-        mm_per_unit, across = suggest(mechanism, joint_length.value())
+        if scale.value():
+            mm_per_unit = scale.value()
+            across = home_extent(mechanism) * mm_per_unit
+        else:
+            mm_per_unit, across = workflow.suggested_scale(mechanism, joint_length.value())
     except ValueError:
         return None
-    return f"Automatic scale {mm_per_unit:.4g} mm/unit: about {across:.0f} mm across"
+    preferred = preferences.defaults()
+    hub = size_following_cells(preferences.cells(), across,
+                               preferred["size_for_radii"])["hub_radius"]
+    return (f"{'Scale' if scale.value() else 'Automatic scale'} {mm_per_unit:.4g} mm/unit: "
+            f"about {across:.0f} mm across, hub radius {hub:.3g} mm")
 
 
 def size_group(layout):
     """The "Size" group of the new-mechanism panels: (scale spin box, 0 = automatic;
-    joint length spin box), added to `layout`."""
+    joint length spin box starting at the preferred joint length), added to `layout`."""
     size = QtGui.QGroupBox("Size")
     form = QtGui.QFormLayout(size)
     scale = spin(0.0, 1e6, 0.0, 4, " mm/unit", special="auto (about 150 mm)")
-    joint_length = spin(0.1, 1000.0, DEFAULT_JOINT_LENGTH, 2, " mm")
+    joint_length = spin(0.1, 1000.0, preferences.defaults()["joint_length"], 2, " mm")
     form.addRow("Scale", scale)
     form.addRow("Joint length", joint_length)
     layout.addWidget(size)

@@ -9,6 +9,7 @@ anywhere in a panel only takes what was typed; it never presses OK.
 """
 
 import importlib
+import time
 
 import FreeCAD as App
 import FreeCADGui as Gui
@@ -73,6 +74,24 @@ def fit_view():
 
 
 # --- small widgets ----------------------------------------------------------------------------
+
+def plot_canvas():
+    """(Figure, Qt canvas widget) of matplotlib for a panel's plot, or (None, reason) when
+    matplotlib or its Qt backend is missing (the panel then works without the plot)."""
+    try:
+        from matplotlib.figure import Figure
+        try:  # matplotlib >= 3.5: the Qt binding that is loaded (Qt5 or Qt6)
+            from matplotlib.backends.backend_qtagg import FigureCanvasQTAgg as Canvas
+        except ImportError:
+            from matplotlib.backends.backend_qt5agg import FigureCanvasQTAgg as Canvas
+    except Exception as exc:  # noqa: BLE001 - any import problem: no plot, panel works
+        return None, f"{type(exc).__name__}: {exc}"
+    figure = Figure(figsize=(4.0, 2.6), dpi=90)
+    canvas = Canvas(figure)
+    canvas.setMinimumHeight(230)
+    canvas.setSizePolicy(QtGui.QSizePolicy.Expanding, QtGui.QSizePolicy.Expanding)
+    return figure, canvas
+
 
 def spin(minimum, maximum, value, decimals=3, suffix="", step=1.0, special=None):
     box = QtGui.QDoubleSpinBox()
@@ -345,6 +364,45 @@ class LongWorkPanel(Panel):
         self.step_label = QtGui.QLabel()
         self.step_label.setWordWrap(True)
         self.add_status(self.step_label)
+
+    def add_run_buttons(self, run_text, run_tip, cancel_tip):
+        """Add the row of the Run button (self.run) and the Cancel button (enabled while
+        the work runs): self.run_button, self.cancel_button."""
+        row = QtGui.QHBoxLayout()
+        self.run_button = button(run_text, self.run, run_tip)
+        self.cancel_button = button("Cancel", self.cancel, cancel_tip)
+        self.cancel_button.setEnabled(False)
+        row.addWidget(self.run_button)
+        row.addWidget(self.cancel_button)
+        self.layout.addLayout(row)
+
+    def _set_running(self, running):
+        """Enable Run or Cancel; subclasses also lock the inputs the work reads."""
+        self.running = running
+        self.run_button.setEnabled(not running)
+        self.cancel_button.setEnabled(running)
+
+    def run_work(self, work, step_text):
+        """Run work() (which reports through self._progress) with the bar at 0, `step_text`
+        under it, the busy cursor and the panel locked; (work's result, seconds).  Its
+        exception propagates once the panel is unlocked, with the bar back at 0."""
+        self._cancel_requested = False
+        self.progress_calls = 0
+        self.progress.setValue(0)
+        self.step_label.setText(step_text)
+        self._set_running(True)
+        QtGui.QApplication.setOverrideCursor(QtCore.Qt.BusyCursor)
+        start = time.perf_counter()
+        try:
+            result = work()
+        except BaseException:
+            self.progress.setValue(0)
+            raise
+        finally:
+            QtGui.QApplication.restoreOverrideCursor()
+            self._set_running(False)
+        self.progress.setValue(self.PROGRESS_STEPS)
+        return result, time.perf_counter() - start
 
     def _progress(self, fraction, text):
         """The work's callback: show the progress, keep the UI live; False when Cancel was

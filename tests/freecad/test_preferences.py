@@ -32,7 +32,7 @@ def store(monkeypatch):
 
 def builtin():
     values = {"joint_style": "pin", "joint_length": 41.0, "margin": 1.0,
-              "animation_speed": 90.0}
+              "animation_speed": 90.0, "size_for_radii": 250.0}
     values.update((name, value) for name, value, _ in PHYSICAL_DEFAULTS + BED_DEFAULTS)
     return values
 
@@ -108,7 +108,8 @@ def test_cells_are_the_design_sheet_part(store):
     preferences.set_default("bed_x", 250.0)
     found = preferences.cells()
     assert found["joint_style"] == "M3" and found["bed_x"] == 250.0
-    assert set(found) == set(builtin()) - {"joint_length", "margin", "animation_speed"}
+    assert set(found) == set(builtin()) - {"joint_length", "margin", "animation_speed",
+                                          "size_for_radii"}
 
 
 def test_limits_admit_the_builtin_defaults():
@@ -179,3 +180,58 @@ def test_a_changed_default_is_used_by_the_next_new_mechanism(doc, bennett):
     # cells given to make_mechanism win over the preferences
     other = freecad_rl.make_mechanism(bennett, doc, scale=200.0, cells={"hub_radius": 10.0})
     assert other.Sheet.get("hub_radius").Value == pytest.approx(10.0)
+
+
+def _size(mechanism, scale):
+    from freecad_rl.mechanism_document import home_extent
+    return home_extent(mechanism) * scale
+
+
+def test_a_large_linkage_gets_thicker_hubs_pins_and_arms_but_the_same_fits(doc, bennett):
+    import freecad_rl
+    from freecad_rl.mechanism_document import SIZE_FOLLOWING_CELLS
+    scale = 1200.0                                   # about 590 mm across
+    factor = _size(bennett, scale) / preferences.SIZE_FOR_RADII
+    assert factor > 2
+    sheet = freecad_rl.make_mechanism(bennett, doc, scale=scale).Sheet
+    builtin = {name: value for name, value, _ in PHYSICAL_DEFAULTS}
+    for name in SIZE_FOLLOWING_CELLS:
+        assert sheet.get(name).Value == pytest.approx(builtin[name] * factor), name
+    for name in ("clearance", "axial_gap", "snap_lip"):
+        assert sheet.get(name).Value == pytest.approx(builtin[name]), name
+    # the links are built with them: a hub is as wide as the cell says
+    link = doc.getObject("Link0")
+    assert link.Shape.isValid()
+    assert link.HubRadius.Value == pytest.approx(builtin["hub_radius"] * factor)
+
+
+def test_printable_linkages_keep_the_preferred_radii(doc, bennett):
+    import freecad_rl
+    assert _size(bennett, 200.0) < preferences.SIZE_FOR_RADII
+    sheet = freecad_rl.make_mechanism(bennett, doc, scale=200.0).Sheet
+    assert sheet.get("hub_radius").Value == pytest.approx(8.0)
+    sheet = freecad_rl.make_mechanism(bennett, doc).Sheet      # automatic: about 150 mm
+    assert sheet.get("hub_radius").Value == pytest.approx(8.0)
+
+
+def test_radii_given_in_mm_or_a_high_threshold_stay_as_they_are(doc, bennett):
+    import freecad_rl
+    sheet = freecad_rl.make_mechanism(bennett, doc, scale=1200.0,
+                                      cells={"hub_radius": 8.0}).Sheet
+    assert sheet.get("hub_radius").Value == pytest.approx(8.0)      # given: fixed
+    assert sheet.get("pin_radius").Value > 3.0 * 2                  # not given: follows
+    preferences.set_default("size_for_radii", 10000.0)
+    sheet = freecad_rl.make_mechanism(bennett, doc, scale=1200.0).Sheet
+    assert sheet.get("hub_radius").Value == pytest.approx(8.0)
+    assert sheet.get("arm_radius").Value == pytest.approx(4.0)
+
+
+def test_a_saved_large_linkage_reopens_with_the_same_radii(doc, bennett, tmp_path):
+    import freecad_rl
+    motion = freecad_rl.make_mechanism(bennett, doc, scale=1200.0)
+    path = str(tmp_path / "large.json")
+    freecad_rl.save_mechanism_file(motion, path)
+    preferences.set_default("size_for_radii", 10000.0)   # the file, not the preference, rules
+    again = freecad_rl.open_mechanism_file(path, doc=App.newDocument("Reopened"))
+    for name in ("hub_radius", "pin_radius", "arm_radius"):
+        assert again.Sheet.get(name).Value == pytest.approx(motion.Sheet.get(name).Value)

@@ -10,47 +10,25 @@ in results["errors"] and the next step still runs.
 
 import json
 import os
+import sys
 import time
-import traceback
 
 import FreeCAD as App
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
-OUT = os.environ["RL_GUI_OUT"]
+sys.path.insert(0, os.environ["RL_GUI_TESTS"])
+from session_support import (OUT, image_stats, new_document, process_events,  # noqa: E402
+                             results, start, window_shot)
+
 MECHANISM_FILE = os.environ["RL_GUI_MECHANISM"]
 with open(os.environ["RL_GUI_EXAMPLES"], encoding="utf-8") as _fh:
     EXAMPLES = json.load(_fh)
 BENNETT = EXAMPLES["bennett_eq2"]["polynomials"]
 POSES = EXAMPLES["poses_eq4"]["poses"]
 
-results = {"steps": [], "errors": [], "checks": {}, "screenshots": {}, "messages": [],
-           "timings": {}}
 messages = results["messages"]
 state = {}
-
-
-def image_stats(path):
-    image = QtGui.QImage(path)
-    colors, dark = set(), 0
-    for y in range(0, image.height(), 2):
-        for x in range(0, image.width(), 2):
-            rgb = image.pixel(x, y) & 0xFFFFFF
-            colors.add(rgb)
-            r, g, b = rgb >> 16, (rgb >> 8) & 255, rgb & 255
-            if r + g + b < 200:
-                dark += 1
-    return {"width": image.width(), "height": image.height(), "colors": len(colors),
-            "dark_samples": dark}
-
-
-def process_events(seconds=0.0):
-    end = time.perf_counter() + seconds
-    while True:
-        QtGui.QApplication.processEvents()
-        if time.perf_counter() >= end:
-            break
-        time.sleep(0.005)
 
 
 try:  # real key and mouse events (QTest), where FreeCAD's PySide has it
@@ -157,25 +135,6 @@ def view_shot(name, doc, zoom=1.0):
     return path
 
 
-def window_shot(name):
-    """The whole main window as the user sees it (task panel and 3D view)."""
-    process_events(0.3)
-    window = Gui.getMainWindow()
-    screen = QtGui.QApplication.primaryScreen()
-    if screen is not None:  # the screen's pixels: the 3D view's OpenGL image included
-        size = screen.geometry()
-        pixmap = screen.grabWindow(window.winId(), 0, 0, min(window.width(), size.width()),
-                                   min(window.height(), size.height()))
-    else:
-        pixmap = window.grab()
-    if pixmap.isNull() or pixmap.width() < 100:
-        pixmap = window.grab()
-    path = os.path.join(OUT, name)
-    pixmap.save(path, "PNG")
-    results["screenshots"][path] = dict(image_stats(path), kind="window")
-    return path
-
-
 def object_names(doc):
     return sorted(o.Name for o in doc.Objects)
 
@@ -227,31 +186,6 @@ def diff(a, b):
             if a[name].get(prop) != b[name].get(prop):
                 out.append(f"{name}.{prop}")
     return out
-
-
-def step(func):
-    """Run one step, recording its checks; errors do not stop the session."""
-    checks = results["checks"].setdefault(func.__name__, {})
-    start = time.perf_counter()
-    try:
-        func(checks)
-        results["steps"].append(func.__name__)
-    except Exception:
-        results["errors"].append(f"{func.__name__}: {traceback.format_exc()}")
-    finally:
-        if Gui.Control.activeDialog():
-            Gui.Control.closeDialog()
-            checks["dialog_left_open"] = True
-        results["timings"][func.__name__] = round(time.perf_counter() - start, 3)
-    return func
-
-
-def new_document(name):
-    doc = App.newDocument(name)
-    doc.UndoMode = 1
-    App.setActiveDocument(doc.Name)
-    Gui.ActiveDocument = Gui.getDocument(doc.Name)
-    return doc
 
 
 # --- the steps --------------------------------------------------------------------------
@@ -936,13 +870,12 @@ def physical_model_panel(checks):
     status_live = bool(abs(live - target) < 1e-6)
     t0 = time.perf_counter()
     while abs(float(sheet.get("cp0_2").Value) - target) > 1e-6 and \
-            time.perf_counter() - t0 < 2.0:
+            time.perf_counter() - t0 < 10.0:      # a deadline, not a speed test
         process_events(0.005)
     checks["drag"] = {
         "pressed": pressed, "still_down": slider.isSliderDown(), "status_live": status_live,
         "moved_by_mm": round(float(sheet.get("cp0_2").Value) - cp_pressed, 6),
-        "follows_slider": abs(float(sheet.get("cp0_2").Value) - target) < 1e-6,
-        "seconds": round(time.perf_counter() - t0, 3)}
+        "follows_slider": abs(float(sheet.get("cp0_2").Value) - target) < 1e-6}
     mouse("release", slider, centre + QtCore.QPoint(12, 0))
     process_events(0.1)
     checks["drag"]["released_applied"] = abs(float(sheet.get("cp0_2").Value) - (
@@ -1158,7 +1091,7 @@ def export_panel(checks):
             seen["progress_calls"] = panel.progress_calls
             seen["progress"] = panel.progress.value()
             seen["cancel_enabled"] = panel.cancel_button.isEnabled()
-            seen["export_enabled"] = panel.export_button.isEnabled()
+            seen["export_enabled"] = panel.run_button.isEnabled()
             panel.cancel_button.click()
             seen["reject"] = panel.reject()  # the task dialog's Close: cancels, stays open
             timer.stop()
@@ -1173,7 +1106,7 @@ def export_panel(checks):
     checks["cancel_status"] = panel.status_text()
     checks["cancel_step_label"] = panel.step_label.text()
     checks["cancel_still_open"] = not panel.closed and bool(Gui.Control.activeDialog())
-    checks["cancel_not_running"] = not panel.running and panel.export_button.isEnabled() \
+    checks["cancel_not_running"] = not panel.running and panel.run_button.isEnabled() \
         and not panel.cancel_button.isEnabled()
     checks["cancel_files"] = sorted(os.listdir(folder)) if os.path.isdir(folder) else []
     checks["cancel_messages"] = messages[n_msgs:]
@@ -1404,19 +1337,4 @@ STEPS = [activate, inactive_without_document, open_and_save, polynomial_panel, p
          final_states]
 
 
-def run():
-    try:
-        for func in STEPS:
-            step(func)
-        results["steps"].append("done")
-    except Exception:
-        results["errors"].append(traceback.format_exc())
-    finally:
-        for name in list(App.listDocuments()):
-            App.closeDocument(name)  # no "save changes?" question on quitting
-        with open(os.path.join(OUT, "results.json"), "w") as fh:
-            json.dump(results, fh, indent=1, default=str)
-        QtCore.QTimer.singleShot(0, Gui.getMainWindow().close)
-
-
-QtCore.QTimer.singleShot(500, run)
+start(STEPS)

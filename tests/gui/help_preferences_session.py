@@ -5,45 +5,23 @@ page in Edit -> Preferences (change, OK, Cancel), the recompute shortcut and a D
 edited in the spreadsheet view.  Environment: RL_GUI_OUT (results.json goes there),
 RL_GUI_MECHANISM (a mechanism JSON file).  Quits FreeCAD when done.
 
-(gui_session.py cannot be imported for its helpers: importing it starts its own run.)
+The shared helpers are session_support.py's.
 """
 
-import json
 import os
 import re
-import time
+import sys
 import traceback
 
 import FreeCAD as App
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
-OUT = os.environ["RL_GUI_OUT"]
+sys.path.insert(0, os.environ["RL_GUI_TESTS"])
+from session_support import menu_actions, process_events, start  # noqa: E402
+
 MECHANISM_FILE = os.environ["RL_GUI_MECHANISM"]
 PAGE = "RationalLinkagesPreferences"
-results = {"steps": [], "errors": [], "checks": {}}
-
-
-def process_events(seconds=0.0):
-    end = time.perf_counter() + seconds
-    while True:
-        QtGui.QApplication.processEvents()
-        if time.perf_counter() >= end:
-            break
-        time.sleep(0.005)
-
-
-def menu_actions(title):
-    """Texts of the actions of the main window's top-level menu `title` (without &)."""
-    for action in Gui.getMainWindow().menuBar().actions():
-        if action.menu() is not None and action.text().replace("&", "") == title:
-            return [a for a in action.menu().actions()]
-    return []
-
-
-def save_results():
-    with open(os.path.join(OUT, "results.json"), "w") as fh:
-        json.dump(results, fh, indent=1, default=str)
 
 
 def with_preferences(edit):
@@ -242,25 +220,36 @@ def web_view(checks):
     checks["titles"] = [w.windowTitle() for w in mdi.subWindowList()]
 
 
-STEPS = [help_command, preferences_page, recompute_shortcut, sheet_edit_recomputes, web_view]
-
-
-def run():
+def panels_start_from_preferences(checks):
+    """After preferences_page (animation speed 45, hub radius 9.5): the task panels and a
+    new mechanism start from the stored defaults."""
+    import freecad_rl
+    from freecad_rl import commands, preferences
+    preferences.set_default("margin", 2.5)
+    preferences.set_default("joint_length", 30.0)
+    doc = App.newDocument("HelpPrefsPanels")
+    App.setActiveDocument(doc.Name)
+    Gui.ActiveDocument = Gui.getDocument(doc.Name)
     try:
-        for func in STEPS:
-            checks = results["checks"].setdefault(func.__name__, {})
-            try:
-                func(checks)
-                results["steps"].append(func.__name__)
-            except Exception:
-                results["errors"].append(f"{func.__name__}: {traceback.format_exc()}")
-            save_results()  # a crash later keeps what is known
-        results["steps"].append("done")
+        motion = freecad_rl.open_mechanism_file(MECHANISM_FILE, doc)
+        checks["hub_radius_cell"] = float(motion.Sheet.get("hub_radius").Value)
+        Gui.Selection.clearSelection()
+        Gui.Selection.addSelection(motion)
+        for name, attribute in (("RL_Animate", "speed"), ("RL_CollisionCheck", "margin"),
+                                ("RL_MakeCollisionFree", "margin"),
+                                ("RL_NewFromPolynomial", "joint_length"),
+                                ("RL_NewFromPoses", "joint_length")):
+            panel = commands.COMMANDS[name].Activated()
+            process_events(0.2)
+            checks[name] = float(getattr(panel, attribute).value())
+            panel.reject()
+            process_events(0.2)
     finally:
-        for name in list(App.listDocuments()):
-            App.closeDocument(name)
-        save_results()
-        QtCore.QTimer.singleShot(0, Gui.getMainWindow().close)
+        App.closeDocument(doc.Name)
 
 
-QtCore.QTimer.singleShot(500, run)
+STEPS = [help_command, preferences_page, recompute_shortcut, sheet_edit_recomputes,
+         panels_start_from_preferences, web_view]
+
+
+start(STEPS)

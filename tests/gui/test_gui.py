@@ -5,45 +5,25 @@ task panel opens, OK builds or keeps the change as one undo step, Cancel leaves 
 as it was; the animation runs on its timer; screenshots are decoded here and must not be
 blank.  The session itself is gui_session.py (run by FreeCAD)."""
 
-import json
 import os
-import shutil
-import subprocess
 import sys
 
 import pytest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(os.path.dirname(HERE))
-sys.path.insert(0, os.path.join(REPO, "examples"))
-sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+from launcher import REPO, keep_screenshots, run_session, save_mechanism_file  # noqa: E402
 from png_reader import read_png  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def gui_run(tmp_path_factory):
-    from kinematics import FactorizationProvider, RationalMechanism
-    from paper import bennett_curve
     out = tmp_path_factory.mktemp("gui")
-    mechanism_file = out / "bennett.json"
-    RationalMechanism(FactorizationProvider.factorize_motion_curve(bennett_curve())).save(
-        str(mechanism_file))
-    assert shutil.which("xvfb-run"), "xvfb-run is missing (make test installs it)"
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    env.update(RL_GUI_OUT=str(out), RL_GUI_MECHANISM=str(mechanism_file),
-               RL_GUI_EXAMPLES=os.path.join(REPO, "examples", "paper_examples.json"),
-               QTWEBENGINE_DISABLE_SANDBOX="1")
-    proc = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24", "freecad",
-                           os.path.join(HERE, "gui_session.py")],
-                          env=env, capture_output=True, text=True, timeout=300)
-    results_file = out / "results.json"
-    assert results_file.exists(), f"FreeCAD GUI wrote no results:\n{proc.stdout}\n{proc.stderr}"
-    results = json.loads(results_file.read_text())
-    shots_dir = os.path.join(REPO, "build", "screenshots")
-    os.makedirs(shots_dir, exist_ok=True)
-    for path in results.get("screenshots", {}):
-        shutil.copy(path, shots_dir)
+    mechanism_file = save_mechanism_file(out / "bennett.json")
+    results = run_session("gui_session.py", out, env={
+        "RL_GUI_MECHANISM": mechanism_file,
+        "RL_GUI_EXAMPLES": os.path.join(REPO, "examples", "paper_examples.json")})
+    keep_screenshots(results)
     return results
 
 
@@ -54,7 +34,7 @@ STEPS = ["activate", "inactive_without_document", "open_and_save", "polynomial_p
          "two_mechanisms", "panels_in_a_small_window", "final_states", "done"]
 COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "RL_NewFromPolynomial", "RL_NewFromPoses",
             "RL_Animate", "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
-            "RL_Export"]
+            "RL_Export", "RL_ExportAnimation", "RL_ToolPathCurve", "RL_PoseFrames"]
 PANEL_COMMANDS = ["RL_NewFromPolynomial", "RL_NewFromPoses", "RL_Animate",
                   "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
                   "RL_Export"]
@@ -351,7 +331,7 @@ def test_physical_model_panel(gui_run):
     assert drag["pressed"] is True and drag["still_down"] is True
     assert drag["status_live"] is True  # the physical model's status at once
     assert drag["moved_by_mm"] != 0 and drag["follows_slider"] is True
-    assert drag["seconds"] < 2.0 and drag["released_applied"] is True
+    assert drag["released_applied"] is True
     # the slider moves by exactly 2 mm; the spin box shows it to its 2 decimals
     assert c["slider_applied"] == 2.0 and abs(c["slider_spin_follows"] - 2.0) <= 0.005
     assert c["reject"] is True

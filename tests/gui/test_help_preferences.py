@@ -5,39 +5,23 @@ Rational Linkages page, OK stores its fields (in the parameters and in user.cfg 
 Cancel does not; the recompute shortcut the README names; a Design cell edited in the
 spreadsheet view rebuilds the links by itself.  The session is help_preferences_session.py."""
 
-import json
 import os
-import shutil
-import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
 import pytest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(os.path.dirname(HERE))
-sys.path.insert(0, os.path.join(REPO, "examples"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from launcher import run_session, save_mechanism_file  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    from kinematics import FactorizationProvider, RationalMechanism
-    from paper import bennett_curve
     out = tmp_path_factory.mktemp("help_prefs")
-    mechanism_file = out / "bennett.json"
-    RationalMechanism(FactorizationProvider.factorize_motion_curve(bennett_curve())).save(
-        str(mechanism_file))
-    assert shutil.which("xvfb-run"), "xvfb-run is missing (make test installs it)"
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    env.update(RL_GUI_OUT=str(out), RL_GUI_MECHANISM=str(mechanism_file),
-               QTWEBENGINE_DISABLE_SANDBOX="1")
     user_cfg = out / "user.cfg"
-    proc = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24", "freecad",
-                           "-u", str(user_cfg), os.path.join(HERE, "help_preferences_session.py")],
-                          env=env, capture_output=True, text=True, timeout=240)
-    results_file = out / "results.json"
-    assert results_file.exists(), f"FreeCAD GUI wrote no results:\n{proc.stdout}\n{proc.stderr}"
-    results = json.loads(results_file.read_text())
+    results = run_session("help_preferences_session.py", out, user_cfg=user_cfg, timeout=240,
+                          env={"RL_GUI_MECHANISM": save_mechanism_file(out / "bennett.json")})
     results["user_cfg"] = str(user_cfg)
     return results
 
@@ -101,6 +85,14 @@ def test_user_cfg_holds_the_stored_values_after_quitting(run):
     ints = {e.get("Name"): int(e.get("Value")) for e in groups[0].iter("FCInt")}
     assert floats["hub_radius"] == 9.5 and floats["snap_lip"] == 0.75
     assert ints["joint_style"] == 1
+
+
+def test_panels_and_new_mechanisms_start_from_the_preferences(run):
+    c = checks(run, "panels_start_from_preferences")
+    assert c["hub_radius_cell"] == 9.5
+    assert c["RL_Animate"] == 45.0
+    assert c["RL_CollisionCheck"] == c["RL_MakeCollisionFree"] == 2.5
+    assert c["RL_NewFromPolynomial"] == c["RL_NewFromPoses"] == 30.0
 
 
 def test_recompute_shortcut_is_f5(run):

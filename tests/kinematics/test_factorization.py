@@ -370,3 +370,30 @@ def test_bad_factorization_objects():
         MotionFactorization([[1, 0, 0, 0, 0, 1, 2, 3]])
     with pytest.raises(ValueError):
         MotionFactorization([[1, 2, 3]])
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_norm_roots_of_very_different_sizes_still_factor(seed):
+    """Roots of the norm of sizes about 50, 200 and 1.5e5 (as a random four-pose cubic
+    gave): in floats, the sorted order of the factors fails its check for about half of
+    these seeds; another order and its reverse are taken, and they multiply to C(t)."""
+    rng = np.random.default_rng(seed)
+
+    def factor(size):
+        axis = rng.normal(size=3)
+        axis *= size / np.linalg.norm(axis) * rng.uniform(0.5, 1.0)
+        moment = np.cross(axis, rng.normal(size=3)) * size
+        return np.array([size * rng.uniform(-1, 1), *axis, 0.0, *moment])
+    hs = [factor(50.0), factor(200.0), factor(1.5e5)]
+    c = product_curve(hs)
+    found = FactorizationProvider.factorize_motion_curve(c)
+    assert len(found) == 2
+    target = np.asarray(c.coeffs, float)
+    for f in found:
+        product = np.asarray(f.curve().coeffs, float)
+        assert np.max(np.abs(product - target)) <= 1e-8 * np.max(np.abs(target))
+
+    def norm_roots(f):      # t - h has the roots h0 +- i |h_vec| of its norm
+        return [complex(float(h[0]), float(np.linalg.norm(np.asarray(h[1:4], float))))
+                for h in f.factor_array()]
+    np.testing.assert_allclose(norm_roots(found[0]), norm_roots(found[1])[::-1], rtol=1e-8)

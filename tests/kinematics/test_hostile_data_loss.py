@@ -129,3 +129,22 @@ def test_round_trip_through_unicode_and_spaces_in_paths(bennett, tmp_path):
     again = RationalMechanism.from_saved_file(path)
     assert again.to_dict() == bennett.to_dict()
     assert os.listdir(folder) == ["Bennett Ⅱ.json"]
+
+
+def test_written_files_get_the_usual_permissions_and_replaced_ones_keep_theirs(tmp_path):
+    from kinematics.atomic_file import write_atomically
+
+    def write(text):
+        return lambda tmp: open(tmp, "w", encoding="utf-8").write(text)
+    old_umask = os.umask(0o027)
+    try:
+        new = tmp_path / "new.txt"
+        write_atomically(new, write("a"))
+        assert new.stat().st_mode & 0o777 == 0o640          # 0666 less the umask
+        kept = tmp_path / "kept.txt"
+        kept.write_text("old")
+        os.chmod(kept, 0o604)
+        write_atomically(kept, write("b"))
+        assert kept.read_text() == "b" and kept.stat().st_mode & 0o777 == 0o604
+    finally:
+        os.umask(old_umask)

@@ -1,0 +1,50 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Run a GUI session script in FreeCAD's real GUI under Xvfb and read its results.json
+(see session_support.py)."""
+
+import json
+import os
+import shutil
+import subprocess
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+
+
+def run_session(script, out, env=None, user_cfg=None, timeout=300, screen="1600x1200x24"):
+    """Run tests/gui/`script` with RL_GUI_OUT=out (and `env`), FreeCAD's user.cfg at
+    `user_cfg` when given; return its results dict.  Fails when no results were written."""
+    assert shutil.which("xvfb-run"), "xvfb-run is missing (make test installs it)"
+    full_env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    full_env.update(RL_GUI_OUT=str(out), RL_GUI_TESTS=HERE, QTWEBENGINE_DISABLE_SANDBOX="1")
+    full_env.update({k: str(v) for k, v in (env or {}).items()})
+    command = ["xvfb-run", "-a", "-s", f"-screen 0 {screen}", "freecad"]
+    if user_cfg is not None:
+        command += ["-u", str(user_cfg)]
+    proc = subprocess.run(command + [os.path.join(HERE, script)], env=full_env,
+                          capture_output=True, text=True, timeout=timeout)
+    results_file = os.path.join(str(out), "results.json")
+    assert os.path.exists(results_file), \
+        f"FreeCAD GUI wrote no results:\n{proc.stdout}\n{proc.stderr}"
+    with open(results_file, encoding="utf-8") as fh:
+        return json.load(fh)
+
+
+def keep_screenshots(results):
+    """Copy the session's screenshots to build/screenshots (the README's pictures come
+    from there)."""
+    folder = os.path.join(REPO, "build", "screenshots")
+    os.makedirs(folder, exist_ok=True)
+    for path in results.get("screenshots", {}):
+        if os.path.exists(path):
+            shutil.copy(path, folder)
+
+
+def save_mechanism_file(path, example="bennett"):
+    """Write the paper's Bennett (Eq. 2) or 6R (Eq. 5) mechanism file to `path`."""
+    import sys
+    sys.path.insert(0, os.path.join(REPO, "examples"))
+    import paper
+    mechanism = paper.bennett_mechanism() if example == "bennett" else paper.six_r_mechanism()
+    mechanism.save(str(path))
+    return path
