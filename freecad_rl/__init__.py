@@ -17,6 +17,7 @@ from .mechanism_document import (current_mechanism, find_motion, joint_pins, mot
                                  motions, upgrade_document)
 from .motion_study_doc import document_motion_table, export_motion_csv, plot_motion
 from .printing import prepare_print
+from .synthesis import explore_solutions, make_pose, make_synthesis
 from .tool_path_geometry import make_pose_frames, make_tool_path_curve
 from .workflow import (collision_report, make_mechanism_from_polynomials,
                        make_mechanism_from_poses, physical_mechanism, poses_from_placements,
@@ -32,4 +33,5 @@ __all__ = ["make_mechanism", "make_line_model", "mechanism_of", "mechanism_parts
            "solid_sweep", "joint_pins", "prepare_print", "export_plates",
            "export_parts_list", "upgrade_document", "motions", "motion_of", "find_motion",
            "current_mechanism", "plot_motion", "export_motion_csv", "document_motion_table",
-           "make_tool_path_curve", "make_pose_frames", "export_animation"]
+           "make_tool_path_curve", "make_pose_frames", "export_animation", "make_pose",
+           "make_synthesis", "explore_solutions"]

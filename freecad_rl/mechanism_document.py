@@ -42,7 +42,7 @@ from .proxies import (DesignError, FeatureProxy, IconViewProvider, proxy_type,
                       restore_traceback_limit)
 from . import preferences
 from .link_geometry import link_solid, pin_solid
-from .line_model import make_line_model
+from .line_model import TYPE as LINE_MODEL_TYPE, make_line_model
 from .undo import transaction
 from .writing import freecad_error_text
 
@@ -51,7 +51,7 @@ __all__ = ["make_mechanism", "printable_scale", "mechanism_parts", "joint_pins",
            "invalid_objects", "current_mechanism", "check_bound_cells", "upgrade_document",
            "proxy_type", "LINK_TYPE", "PIN_TYPE", "MOTION_TYPE", "PHYSICAL_DEFAULTS",
            "BED_DEFAULTS", "pose_placement", "MIN_SIZE_MM", "MAX_SIZE_MM", "automatic_scale",
-           "home_extent", "hide_origin"]
+           "home_extent", "hide_origin", "apply_design", "tool_frame_shape"]
 
 LINK_TYPE = "RationalLinkages::Link"
 PIN_TYPE = "RationalLinkages::Pin"
@@ -208,6 +208,17 @@ def _plain(x):
     return "0" if x == 0 else f"{x:.15g}"
 
 
+def _design_cell_contents(design):
+    """{alias: content} of the DH and connection-point cells of a design (mm, degrees);
+    "=" makes negative values quantities too (a leading "-" alone reads as text)."""
+    contents = {}
+    for i, ((d, a, alpha), (cp0, cp1)) in enumerate(zip(design.dh, design.connection_points)):
+        contents.update({f"d_{i}": f"={_fixed(d)} mm", f"a_{i}": f"={_fixed(a)} mm",
+                         f"alpha_{i}": f"={_fixed(math.degrees(alpha))} deg",
+                         f"cp0_{i}": f"={_fixed(cp0)} mm", f"cp1_{i}": f"={_fixed(cp1)} mm"})
+    return contents
+
+
 def _make_design_sheet(doc, design, cells):
     sheet = doc.addObject("Spreadsheet::Sheet", "Design")
     sheet.Label = "Design"
@@ -216,15 +227,12 @@ def _make_design_sheet(doc, design, cells):
     sheet.set("A2", "i")
     for col, _, header in _COLUMNS:
         sheet.set(f"{col}2", header)
-    for i, ((d, a, alpha), (cp0, cp1)) in enumerate(zip(design.dh, design.connection_points)):
+    contents = _design_cell_contents(design)
+    for i in range(len(design.dh)):
         row = 3 + i
         sheet.set(f"A{row}", str(i))
-        # "=" makes negative values quantities too (a leading "-" alone reads as text)
-        values = {"d": f"={_fixed(d)} mm", "a": f"={_fixed(a)} mm",
-                  "alpha": f"={_fixed(math.degrees(alpha))} deg",
-                  "cp0": f"={_fixed(cp0)} mm", "cp1": f"={_fixed(cp1)} mm"}
         for col, key, _ in _COLUMNS:
-            sheet.set(f"{col}{row}", values[key])
+            sheet.set(f"{col}{row}", contents[f"{key}_{i}"])
             sheet.setAlias(f"{col}{row}", f"{key}_{i}")
     row = 4 + len(design.dh)
     sheet.set(f"A{row}", "Parameters")
@@ -486,12 +494,15 @@ def _add_motion_properties(obj):
               "names of the pin features, in joint order"),
              ("ToolFrameName", "App::PropertyString", "Mechanism",
               "name of the tool frame marker"),
+             ("ToolPathName", "App::PropertyString", "Mechanism",
+              "name of the tool path polygon"),
              ("Sheet", "App::PropertyLink", "Mechanism",
               "the Design spreadsheet of this mechanism"))
     for name, type_name, group, tooltip in props:
         if not hasattr(obj, name):
             obj.addProperty(type_name, name, group, tooltip)
-    for name in ("MechanismData", "Scale", "LinkNames", "PinNames", "ToolFrameName", "Sheet"):
+    for name in ("MechanismData", "Scale", "LinkNames", "PinNames", "ToolFrameName",
+                 "ToolPathName", "Sheet"):
         obj.setEditorMode(name, 1)
 
 
@@ -682,6 +693,57 @@ def hide_origin(assembly):
             vobj.Visibility = False
 
 
+def _home_frames(mechanism, scale):
+    """Each link's DH frame at home (t = infinity) in the base frame: Placements, mm."""
+    axes = mechanism.joint_axes()
+    origins, xs = dh_frames(axes)
+    frames = []
+    for z, x, origin in zip(axes[:, :3], xs, origins):
+        y = np.cross(z, x)
+        frames.append(App.Placement(App.Matrix(x[0], y[0], z[0], origin[0] * scale,
+                                               x[1], y[1], z[1], origin[1] * scale,
+                                               x[2], y[2], z[2], origin[2] * scale,
+                                               0, 0, 0, 1)))
+    return frames
+
+
+def apply_design(motion, mechanism, design):
+    """Make an existing mechanism document that of `mechanism` (same number of joints) with
+    `design` (its get_design at the Motion's Scale): the Motion's data, the Design cells of
+    the DH parameters and connection points, the parts' home frames, the tool path and the
+    joint axes.  Only what differs is written; nothing is recomputed (inside a recompute,
+    the objects written here come after the caller: they depend on the Motion or its sheet).
+    ValueError for another number of joints or another scale."""
+    links = MotionDriver.links(motion)
+    sheet = design_sheet(motion)
+    scale = float(motion.Scale)
+    if mechanism.num_joints != len(links) or sheet is None:
+        raise ValueError(f"{motion.Label}: the mechanism has {len(links)} links; a "
+                         f"{mechanism.num_joints}R linkage needs a new mechanism document")
+    if abs(design.scale - scale) > 1e-12 * scale:
+        raise ValueError(f"the design is at {design.scale:g} mm per unit, the mechanism at "
+                         f"{scale:g}")
+    data = json.dumps(mechanism.to_dict())
+    if motion.MechanismData != data:
+        motion.MechanismData = data
+    for alias, content in _design_cell_contents(design).items():
+        cell = sheet.getCellFromAlias(alias)
+        if sheet.getContents(cell) != content:
+            sheet.set(cell, content)
+    frames = _home_frames(mechanism, scale)
+    for part in links + MotionDriver.pins(motion):
+        if not _same_placement(part.HomeFrame, frames[part.LinkIndex]):
+            part.HomeFrame = frames[part.LinkIndex]
+    tool_path = motion.Document.getObject(motion.ToolPathName) if motion.ToolPathName else None
+    if tool_path is not None:
+        tool_path.Shape = _tool_path_shape(mechanism, scale)
+    assembly = mechanism_assembly(motion)
+    for obj in assembly.Group if assembly is not None else ():
+        if proxy_type(obj) == LINE_MODEL_TYPE and obj.MechanismData != data:
+            obj.MechanismData = data
+            obj.Scale = scale
+
+
 def _build(mechanism, doc, scale, design, cells):
     assembly = doc.addObject("App::Part", "Assembly")
     assembly.Label = "Assembly"
@@ -702,22 +764,14 @@ def _build(mechanism, doc, scale, design, cells):
     tool_path.Label = "ToolPath"
     tool_path.Shape = _tool_path_shape(mechanism, scale)
     assembly.addObject(tool_path)
-    origins, xs = dh_frames(mechanism.joint_axes())
-    axes = mechanism.joint_axes()
+    motion.ToolPathName = tool_path.Name
     N = mechanism.num_joints
     links = []
-    for i in range(N):
+    for i, home_frame in enumerate(_home_frames(mechanism, scale)):
         link = doc.addObject("Part::FeaturePython", f"Link{i}")
         link.Label = f"Link{i}"
         LinkFeature(link)
-        z = axes[i, :3]
-        x = xs[i]
-        y = np.cross(z, x)
-        m = App.Matrix(x[0], y[0], z[0], origins[i][0] * scale,
-                       x[1], y[1], z[1], origins[i][1] * scale,
-                       x[2], y[2], z[2], origins[i][2] * scale,
-                       0, 0, 0, 1)
-        link.HomeFrame = App.Placement(m)
+        link.HomeFrame = home_frame
         link.Placement = link.HomeFrame
         link.LinkIndex = i
         link.Motion = motion
