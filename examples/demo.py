@@ -14,7 +14,9 @@
    list, the design table as CSV, the assembly order, PNG renders at three angles and an
    exploded view, the motion study (plot and CSV of every joint angle, the tool speed and
    the clearance over the cycle), the tool path as a BSpline with tool frames, and an
-   animated GIF of one cycle.
+   animated GIF of one cycle;
+5. the four poses of Eq. 4 as Pose objects driving the 6R (Synthesis feature): a pose moved,
+   the mechanism following, and the solution explorer's table and plot of both families.
 Everything lands in build/demo/.
 """
 
@@ -161,6 +163,8 @@ def main():
     freecad_demo([{"name": "bennett", "mechanism": os.path.join(OUT_DIR, "bennett.json"),
                    "scale": bennett_scale},
                   {"name": "six_r", "mechanism": os.path.join(OUT_DIR, "six_r.json"),
+                   "scale": SIX_R_DEMO_SCALE},
+                  {"name": "six_r_synthesis", "poses": load_examples()["poses_eq4"]["poses"],
                    "scale": SIX_R_DEMO_SCALE}])
 
 

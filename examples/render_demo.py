@@ -9,9 +9,11 @@ parts that do not fit the bed, save the document as FCStd, render the assembly a
 angles of joint 0 and an exploded view (pins pulled out along their axes), plot and tabulate
 the motion (joint angles, tool speed, clearance), add the tool path as a BSpline and tool
 frames as placements, export an animated GIF of one cycle, write the assembly order; write
-a report to RL_DEMO_OUT/freecad_demo.txt; quit."""
+a report to RL_DEMO_OUT/freecad_demo.txt; quit.  A job with "poses" (Study parameters) and
+scale instead builds them as Pose objects driving a mechanism (synthesis_job)."""
 
 import json
+import math
 import os
 import time
 import traceback
@@ -116,13 +118,73 @@ def run_job(job, out, lines):
     App.closeDocument(doc.Name)
 
 
+def synthesis_job(job, out, lines):
+    """The paper's four poses as Pose objects driving a 6R (the Synthesis feature): pose 2
+    turned by 3 degrees, recompute, the tool frame checked at every pose; the solution
+    explorer's table (CSV) and plot; the document saved and rendered with its preview."""
+    import freecad_rl
+    from kinematics.solution_plot import plot_solutions
+    from freecad_rl.mechanism_document import pose_placement
+    from freecad_rl.workflow import pose_families, poses_from_placements
+    from kinematics import DualQuaternion
+    name, scale = job["name"], job["scale"]
+    doc = App.newDocument(name)
+    start = time.perf_counter()
+    poses = [freecad_rl.make_pose(pose_placement(DualQuaternion(p), scale), doc)
+             for p in job["poses"]]
+    synthesis = freecad_rl.make_synthesis(poses, doc=doc, unit=scale)
+    turn = App.Rotation(App.Vector(1, 0, 0), 3.0)
+    poses[1].Placement = App.Placement(poses[1].Placement.Base,
+                                       turn.multiply(poses[1].Placement.Rotation))
+    doc.recompute()
+    seconds = time.perf_counter() - start
+    motion = doc.getObject(synthesis.MotionName)
+    mechanism = motion.Proxy.mechanism(motion)
+    kinematic_poses, _ = poses_from_placements([p.Placement for p in poses], unit=scale)
+    tool = doc.getObject(motion.ToolFrameName)
+    gaps = []
+    for pose, t in zip(poses[1:], pose_families(kinematic_poses)[0].parameters):
+        motion.Angle = math.degrees(float(mechanism.angle_from_t(float(t))))
+        doc.recompute()
+        gaps.append((tool.Placement.Base - pose.Placement.Base).Length)
+    motion.Angle = 0.0
+    doc.recompute()
+    lines.append(f"{name}: Pose objects at Eq. 4 x {scale:g} mm, pose 2 turned 3 deg, "
+                 f"recomputed ({seconds:.1f} s): {synthesis.Status}; tool frame to poses "
+                 f"2-4: {', '.join(f'{g:.1e}' for g in gaps)} mm")
+    start = time.perf_counter()
+    table = freecad_rl.explore_solutions(synthesis, samples=200)
+    explore_s = time.perf_counter() - start
+    csv_path = os.path.join(out, f"{name}_explorer.csv")
+    table.write_csv(csv_path)
+    png = plot_solutions(table, os.path.join(out, f"{name}_explorer.png"))
+    best = table.best_by("size")
+    lines.append(f"  explorer ({explore_s:.1f} s): {len(table)} members, "
+                 f"{sum(m.factorizable for m in table)} factorizable; best by size: family "
+                 f"{best.family}, lambda {best.lam:.4g}, {best.size:.1f} mm (lambda 0: "
+                 f"{table.member(0, 0.0).size:.1f} mm); {os.path.basename(csv_path)}, "
+                 f"{os.path.basename(png)}")
+    fcstd = os.path.join(out, f"{name}.FCStd")
+    doc.saveAs(fcstd)
+    gui_doc = Gui.getDocument(doc.Name)
+    Gui.getMainWindow().setFocus()
+    view = gui_doc.ActiveView
+    view.viewIsometric()
+    Gui.SendMsgToActiveView("ViewFit")
+    Gui.updateGui()
+    shot = os.path.join(out, f"{name}.png")
+    view.saveImage(shot, 1024, 768, "White")
+    lines.append(f"  {fcstd}, render {os.path.basename(shot)}")
+    App.closeDocument(doc.Name)
+
+
 def run():
     out = os.environ["RL_DEMO_OUT"]
     lines = []
     try:
         Gui.activateWorkbench("RationalLinkagesWorkbench")
         for job in json.loads(os.environ["RL_DEMO_JOBS"]):
-            run_job(job, out, lines)
+            (synthesis_job if "poses" in job else run_job)(job, out, lines)
     except Exception:
         lines.append("ERROR\n" + traceback.format_exc())
     with open(os.path.join(out, "freecad_demo.txt"), "w", encoding="utf-8") as fh:

@@ -13,8 +13,10 @@ import os
 import FreeCAD as App
 import FreeCADGui as Gui
 
-from . import export, mechanism_document, resources, task_panels, workflow
+from . import export, mechanism_document, resources, task_panels, undo, workflow
+from . import synthesis as rl_synthesis
 from .files import open_mechanism_file, save_mechanism_file
+from .proxies import proxy_type
 from .task_panels import widgets
 from .task_panels.animation_export import AnimationExportPanel
 
@@ -320,6 +322,168 @@ class PoseFramesCommand(_MechanismGeometryCommand):
                          lambda d, m: make_pose_frames(d, count, motion=m))
 
 
+# --- parametric synthesis: Pose objects drive a mechanism -------------------------------------
+
+def _document_poses(doc):
+    """The Pose objects of the document's "Poses" group, in the group's order."""
+    group = rl_synthesis.poses_group(doc) if doc is not None else None
+    return [o for o in (group.Group if group is not None else ())
+            if proxy_type(o) == rl_synthesis.POSE_TYPE]
+
+
+def _syntheses(doc):
+    return [o for o in (doc.Objects if doc is not None else ())
+            if proxy_type(o) == rl_synthesis.SYNTHESIS_TYPE]
+
+
+def _global_placement(obj):
+    getter = getattr(obj, "getGlobalPlacement", None)
+    return App.Placement(getter() if getter is not None else obj.Placement)
+
+
+class AddPoseCommand:
+    """A Pose object (freecad_rl.synthesis.make_pose) at each selected object's Placement
+    (Poses aside), or, with no such object selected, one beside the last pose (the first at
+    the origin); the new Poses are selected, ready for Transform."""
+
+    NAME = "Add pose"
+
+    def GetResources(self):
+        return {"Pixmap": resources.icon_path("Pose.svg"),
+                "MenuText": "A&dd pose",
+                "ToolTip": "Add a Pose (a task pose of the tool frame) to the \"Poses\" "
+                           "group: at the Placement of each selected object, or beside the "
+                           "last pose; move it with Transform or attach it like any placed "
+                           "object"}
+
+    def IsActive(self):
+        return _no_panel_open()
+
+    def Activated(self, placements=None, doc=None):
+        """The new Poses (one undo step) at `placements` (default: the selected objects'
+        global Placements, Poses aside; none: the last pose's moved along x by twice its
+        frame size, the first at the origin); None after an error (shown)."""
+        doc = _document(doc) or App.ActiveDocument
+        if doc is None:  # a task panel is open
+            return None
+        if placements is None:  # a selected Pose is where the user is: not a target
+            placements = [_global_placement(o) for o in Gui.Selection.getSelection(doc.Name)
+                          if isinstance(getattr(o, "Placement", None), App.Placement)
+                          and proxy_type(o) != rl_synthesis.POSE_TYPE]
+        if not placements:
+            poses = _document_poses(doc)
+            if poses:
+                last = poses[-1].Placement
+                step = App.Vector(2.0 * float(poses[-1].FrameSize.Value), 0, 0)
+                placements = [App.Placement(last.Base + step, last.Rotation)]
+            else:
+                placements = [App.Placement()]
+        try:
+            with undo.transaction(doc, self.NAME):
+                made = [rl_synthesis.make_pose(p, doc) for p in placements]
+        except Exception as exc:  # noqa: BLE001 - shown to the user
+            _show_error(self.NAME, task_panels.error_text(exc))
+            return None
+        Gui.Selection.clearSelection()
+        for pose in made:
+            Gui.Selection.addSelection(pose)
+        return made
+
+
+class SynthesisCommand:
+    """A Synthesis feature (freecad_rl.synthesis.make_synthesis) over the selected Poses in
+    selection order, or over every Pose of the "Poses" group when none is selected."""
+
+    NAME = "Synthesis from poses"
+
+    def GetResources(self):
+        return {"Pixmap": resources.icon_path("Synthesis.svg"),
+                "MenuText": "S&ynthesis from poses",
+                "ToolTip": "Build the linkage whose tool frame passes through the selected "
+                           "3 or 4 Poses (in selection order; none selected: the Poses "
+                           "group): a Synthesis feature that updates the mechanism whenever "
+                           "a pose moves and the document is recomputed"}
+
+    def IsActive(self):
+        return bool(_document_poses(App.ActiveDocument)) and _no_panel_open()
+
+    def Activated(self, poses=None, doc=None, family=0, lam=0.0):
+        """The Synthesis over `poses` (default: as the class says), family and lam for 4
+        poses; None after an error (shown: bad selection, poses that admit no mechanism)."""
+        from PySide import QtCore, QtGui
+        doc = doc or (getattr(poses[0], "Document", None) if poses else None) or \
+            App.ActiveDocument
+        if doc is None:
+            _show_error(self.NAME, "Open a document with 3 or 4 Pose objects first.")
+            return None
+        if poses is None:
+            poses = [o for o in Gui.Selection.getSelection(doc.Name)
+                     if proxy_type(o) == rl_synthesis.POSE_TYPE] or _document_poses(doc)
+        if len(poses) not in (3, 4):
+            _show_error(self.NAME, f"Select 3 or 4 Pose objects (selected or in the "
+                        f"\"Poses\" group: {len(poses)}); Add pose makes them.")
+            return None
+        QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
+        try:
+            synthesis = rl_synthesis.make_synthesis(list(poses), family, lam, doc=doc)
+        except Exception as exc:  # noqa: BLE001 - shown to the user
+            QtGui.QApplication.restoreOverrideCursor()
+            _show_error(self.NAME, f"No mechanism through these poses: "
+                        f"{task_panels.error_text(exc)}")
+            return None
+        QtGui.QApplication.restoreOverrideCursor()
+        Gui.SendMsgToActiveView("ViewFit")
+        return synthesis
+
+
+class SolutionExplorerCommand(_PanelCommand):
+    """The Solution explorer panel of a Synthesis feature (the selected one, or the
+    document's only one)."""
+
+    PANEL = task_panels.SolutionExplorerPanel
+    NAME = "Solution explorer"
+
+    def GetResources(self):
+        return {"Pixmap": resources.icon_path("SolutionExplorer.svg"),
+                "MenuText": "Sol&ution explorer...",
+                "ToolTip": "For a Synthesis of 4 poses: sample both families of cubic "
+                           "motions, compare size, total rotation, fairness and clearance, "
+                           "preview a member's tool path and build the chosen one"}
+
+    def IsActive(self):
+        return bool(_syntheses(App.ActiveDocument)) and _no_panel_open()
+
+    def Activated(self, synthesis=None, doc=None, samples=None):
+        """Open the panel (returned) on `synthesis` (default: the selected one, or the
+        document's only one) with `samples` lambda values per family (default 200); None
+        after an error (shown)."""
+        synthesis = synthesis or self._chosen(doc or App.ActiveDocument)
+        if synthesis is None:
+            return None
+        return self._open(synthesis.Document, synthesis, samples=samples)
+
+    def _chosen(self, doc):
+        """The selected Synthesis (or the one that drives the selected mechanism), else the
+        document's only one; None after a message box saying why."""
+        found = _syntheses(doc)
+        if not found:
+            _show_error(self.NAME, "The active document has no Synthesis feature: select "
+                        "3 or 4 Poses and run Synthesis from poses first.")
+            return None
+        for obj in Gui.Selection.getSelection(doc.Name):
+            if proxy_type(obj) == rl_synthesis.SYNTHESIS_TYPE:
+                return obj
+            motion = mechanism_document.motion_of(obj)
+            chosen = rl_synthesis.synthesis_of(motion) if motion is not None else None
+            if chosen is not None:
+                return chosen
+        if len(found) == 1:
+            return found[0]
+        _show_error(self.NAME, f"The document holds {len(found)} Synthesis features ("
+                    + ", ".join(o.Label for o in found) + "): select one of them.")
+        return None
+
+
 # --- files ------------------------------------------------------------------------------------
 
 class OpenMechanismCommand:
@@ -406,12 +570,16 @@ COMMANDS = {
     "RL_ExportAnimation": ExportAnimationCommand(),
     "RL_ToolPathCurve": ToolPathCurveCommand(),
     "RL_PoseFrames": PoseFramesCommand(),
+    "RL_AddPose": AddPoseCommand(),
+    "RL_Synthesis": SynthesisCommand(),
+    "RL_SolutionExplorer": SolutionExplorerCommand(),
 }
 TOOLBAR_COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "Separator",
                     "RL_NewFromPolynomial", "RL_NewFromPoses", "Separator",
                     "RL_Animate", "RL_ExportAnimation", "RL_CollisionCheck",
                     "RL_MakeCollisionFree", "RL_EditPhysicalModel", "RL_Export", "Separator",
-                    "RL_ToolPathCurve", "RL_PoseFrames"]
+                    "RL_ToolPathCurve", "RL_PoseFrames", "Separator",
+                    "RL_AddPose", "RL_Synthesis", "RL_SolutionExplorer"]
 MENU_COMMANDS = TOOLBAR_COMMANDS
 
 

@@ -25,11 +25,14 @@ linking to it, which would close a cycle.
 import numpy as np
 
 import FreeCAD as App
+import Part
 
+from kinematics.bodies import link_dimensions
 from kinematics.collision_free import collision_free_design
 from kinematics.solution_explorer import explore_solutions as explore_pose_solutions
 
 from .clearance_doc import sheet_physical_parameters
+from .link_geometry import link_solid
 from .mechanism_document import (MOTION_TYPE, PREFERENCE, apply_design, design_sheet,
                                  make_mechanism, tool_frame_shape)
 from . import preferences
@@ -48,8 +51,9 @@ POSE_TYPE = "RationalLinkages::Pose"
 SYNTHESIS_TYPE = "RationalLinkages::Synthesis"
 #: Default axis length (mm) of a Pose's frame.
 POSE_FRAME_SIZE = 20.0
-#: The label of the group that holds the Poses.
+#: The label of the group that holds the Poses, and the property that marks it.
 POSES_LABEL = "Poses"
+POSES_MARKER = "TaskPoses"
 #: Colour of a Synthesis's preview of the tool path.
 PREVIEW_COLOR = (0.95, 0.55, 0.0)
 #: Axis colours of a Pose's frame (x, y, z).
@@ -124,15 +128,19 @@ class PoseFeature(FeatureProxy):
 
 
 def poses_group(doc, create=False):
-    """The group labelled "Poses" that holds Pose objects (created if `create`), or None."""
+    """The group (labelled "Poses", marked by its property TaskPoses) that holds the Pose
+    objects of `doc` (created if `create`), or None."""
     for obj in doc.Objects:
-        if obj.TypeId == "App::DocumentObjectGroup" and obj.Label == POSES_LABEL and \
-                getattr(obj, "PoseFramesOf", None) is None:
+        if obj.TypeId == "App::DocumentObjectGroup" and hasattr(obj, POSES_MARKER):
             return obj
     if not create:
         return None
     group = doc.addObject("App::DocumentObjectGroup", "Poses")
     group.Label = POSES_LABEL
+    group.addProperty("App::PropertyBool", POSES_MARKER, "Poses",
+                      "this group holds the task poses of a synthesis")
+    setattr(group, POSES_MARKER, True)
+    group.setEditorMode(POSES_MARKER, 2)
     return group
 
 
@@ -301,13 +309,30 @@ def synthesize(obj, motion):
     mechanism, _ = mechanism_from_poses(poses, int(obj.Family), float(obj.Lambda))
     sheet = design_sheet(motion)
     joint_length = float(sheet.get("joint_length").Value)
+    physical = sheet_physical_parameters(sheet)
     if obj.CollisionFree:
-        found = collision_free_design(mechanism, scale, sheet_physical_parameters(sheet),
+        found = collision_free_design(mechanism, scale, physical,
                                       margin=float(obj.Margin.Value),
                                       joint_length=joint_length)
         mechanism.set_connection_points(found.connection_points / scale)
-        return mechanism, mechanism.get_design(scale, None)
-    return mechanism, mechanism.get_design(scale, joint_length)
+        design = mechanism.get_design(scale, None)
+    else:
+        design = mechanism.get_design(scale, joint_length)
+    _check_links_build(design, physical)
+    return mechanism, design
+
+
+def _check_links_build(design, physical):
+    """ValueError naming the first link whose solid the design would not give (e.g. a bore
+    that cuts its arm in two), so that the mechanism is left as it was instead of with a
+    broken link."""
+    for i, dim in enumerate(link_dimensions(design.dh, design.connection_points, physical)):
+        try:
+            link_solid(dim)
+        except (ValueError, Part.OCCError) as exc:
+            raise ValueError(f"with these poses Link{i} would be broken ({exc}); the "
+                             "mechanism is left as it was: turn on CollisionFree, or "
+                             "move the pose less") from None
 
 
 def status_text(obj, mechanism, design):

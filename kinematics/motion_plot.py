@@ -15,7 +15,7 @@ from .limits import real_number
 from .motion_study import MotionTable
 
 __all__ = ["plot_motion", "motion_figure", "draw_joint_angles", "plot_format",
-           "PLOT_FORMATS"]
+           "matplotlib_figure", "PLOT_FORMATS"]
 
 #: File formats by extension.
 PLOT_FORMATS = ("png", "svg")
@@ -25,7 +25,7 @@ DPI = 100
 _CURSOR_COLOR = "#f2a900"
 
 
-def _matplotlib_figure():
+def matplotlib_figure():
     """A new matplotlib Figure on an Agg canvas; ImportError naming matplotlib without it."""
     try:
         from matplotlib.figure import Figure
@@ -87,7 +87,7 @@ def motion_figure(table, margin=None, figure=None):
                              "(min_clearance)")
     panels = 3 if table.has_clearance else 2
     if figure is None:
-        figure = _matplotlib_figure()
+        figure = matplotlib_figure()
         figure.set_size_inches(PANEL_SIZE[0], PANEL_SIZE[1] * panels)
     figure.clear()
     axes = figure.subplots(panels, 1, sharex=True)

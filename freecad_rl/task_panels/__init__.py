@@ -21,11 +21,12 @@ from .export import JOINT_STYLE_TIPS, ExportPanel, default_export_folder
 from .physical_model import PhysicalModelPanel
 from .polynomial import PolynomialPanel
 from .poses import PathPreview, PosesPanel
+from .solution_explorer import SolutionExplorerPanel
 from .widgets import (ERROR_COLOR, HINT_COLOR, OK_COLOR, WARNING_COLOR, active_panel,
                       error_text, show_error, show_info, show_panel)
 
 __all__ = ["show_error", "show_info", "show_panel", "active_panel", "error_text",
            "PolynomialPanel", "PosesPanel", "AnimatePanel", "CollisionPanel",
            "CollisionFreePanel", "PhysicalModelPanel", "ExportPanel", "PathPreview",
-           "default_export_folder", "JOINT_STYLE_TIPS", "OK_COLOR", "ERROR_COLOR",
-           "WARNING_COLOR", "HINT_COLOR"]
+           "SolutionExplorerPanel", "default_export_folder", "JOINT_STYLE_TIPS", "OK_COLOR",
+           "ERROR_COLOR", "WARNING_COLOR", "HINT_COLOR"]

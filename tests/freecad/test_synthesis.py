@@ -195,6 +195,26 @@ def test_bad_poses_leave_the_last_good_mechanism(eq4):
     _assert_tool_frame_reaches_poses(eq4)
 
 
+def test_a_pose_that_would_break_a_link_leaves_the_mechanism(eq4):
+    """Pose 2 turned 4 degrees about the world z axis: the default connection points would
+    let a bore cut Link0 in two; the Synthesis says so and the links stay whole."""
+    doc, motion = eq4.Document, _motion(eq4)
+    good = motion.MechanismData
+    pose = eq4.Poses[1]
+    start = App.Placement(pose.Placement)
+    turn = App.Placement(App.Vector(), App.Rotation(App.Vector(0, 0, 1), 4.0))
+    pose.Placement = turn.multiply(start)
+    doc.recompute()
+    assert "Invalid" in eq4.State and "Link0 would be broken" in eq4.Status
+    assert motion.MechanismData == good
+    assert [o.Name for o in doc.Objects if o.State != ["Up-to-date"]] == [eq4.Name]
+    current_mechanism(doc, motion)
+    pose.Placement = start
+    doc.recompute()
+    assert "Invalid" not in eq4.State, eq4.Status
+    _assert_tool_frame_reaches_poses(eq4)
+
+
 def test_save_reopen_move_recompute(tmp_path):
     doc = App.newDocument("RLSynthesisSaved")
     syn.make_synthesis(_placements(EQ4), doc=doc, unit=SCALE)

@@ -34,7 +34,10 @@ STEPS = ["activate", "inactive_without_document", "open_and_save", "polynomial_p
          "two_mechanisms", "panels_in_a_small_window", "final_states", "done"]
 COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "RL_NewFromPolynomial", "RL_NewFromPoses",
             "RL_Animate", "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
-            "RL_Export", "RL_ExportAnimation", "RL_ToolPathCurve", "RL_PoseFrames"]
+            "RL_Export", "RL_ExportAnimation", "RL_ToolPathCurve", "RL_PoseFrames",
+            "RL_AddPose", "RL_Synthesis", "RL_SolutionExplorer"]
+#: Active only where the document has Pose objects / a Synthesis feature.
+SYNTHESIS_COMMANDS = ("RL_Synthesis", "RL_SolutionExplorer")
 PANEL_COMMANDS = ["RL_NewFromPolynomial", "RL_NewFromPoses", "RL_Animate",
                   "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
                   "RL_Export"]
@@ -97,12 +100,14 @@ def test_new_mechanism_commands_make_a_document(gui_run):
 def test_is_active_without_and_with_a_mechanism(gui_run):
     c = checks(gui_run, "inactive_without_document")
     # opening a file and the new mechanisms need no document (they make one)
-    new = ("RL_OpenMechanism", "RL_NewFromPolynomial", "RL_NewFromPoses")
+    new = ("RL_OpenMechanism", "RL_NewFromPolynomial", "RL_NewFromPoses", "RL_AddPose")
     assert c["no_document"] == {name: name in new for name in COMMANDS}
     assert c["empty_document"] == {name: name in new for name in COMMANDS}
-    assert checks(gui_run, "open_and_save")["with_mechanism"] == {n: True for n in COMMANDS}
+    # a mechanism without Pose objects or a Synthesis: all but the synthesis commands
+    expected = {n: n not in SYNTHESIS_COMMANDS for n in COMMANDS}
+    assert checks(gui_run, "open_and_save")["with_mechanism"] == expected
     final = checks(gui_run, "final_states")
-    assert final["with_mechanism"] == {n: True for n in COMMANDS}
+    assert final["with_mechanism"] == expected
     # while a task panel is open, no other panel (or export) can start
     assert all(not final["while_panel_open"][n] for n in PANEL_COMMANDS)
     assert final["document_errors"] == []
