@@ -28,7 +28,7 @@ from .widgets import (ERROR_COLOR, HINT_COLOR, Panel, button, error_text, plot_c
 
 DEGREE = "\N{DEGREE SIGN}"
 LAMBDA = "\N{GREEK SMALL LETTER LAMDA}"
-#: Samples (lambda values per family) the panel explores by default.
+#: Members (shared by the families) the panel explores by default.
 DEFAULT_SAMPLES = 200
 #: (text of the "Best by" box, SolutionMember attribute), in the box's order.
 BEST_BY = (("size", "size"), ("total rotation", "total_rotation"),
@@ -137,7 +137,8 @@ class SolutionExplorerPanel(Panel):
         self.samples = QtGui.QSpinBox()
         self.samples.setRange(1, MAX_SAMPLES)
         self.samples.setValue(int(samples) if samples is not None else DEFAULT_SAMPLES)
-        self.samples.setToolTip(f"{LAMBDA} values per family, {LAMBDA} = 0 included")
+        self.samples.setToolTip(f"members to explore, shared evenly by the families "
+                                f"({LAMBDA} = 0 in each)")
         row.addWidget(self.samples, 1)
         self.explore_button = button("Explore", self.explore,
                                      "Sample both families again with this many values")

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The solution explorer's plot (kinematics.solution_plot): one line per family and
-criterion through exactly the factorizable members' values, and a PNG written atomically."""
+criterion through exactly the factorizable members' values, and a PNG written atomically;
+the table's CSV round-trips."""
 
 import math
 
@@ -57,3 +58,21 @@ def test_png_and_bad_input(table, tmp_path):
     with pytest.raises(ValueError, match="SolutionTable"):
         solution_figure([1, 2, 3])
     assert path.read_bytes() == before
+
+
+def test_csv_round_trip(table, tmp_path):
+    import csv
+    path = tmp_path / "explorer.csv"
+    table.write_csv(path)
+    lines = path.read_text(encoding="utf-8").splitlines()
+    assert lines[0] == "# rational-linkages solution table v1"
+    read = list(csv.DictReader(lines[1:]))
+    assert len(read) == len(table)
+    for row, member in zip(read, table):
+        assert int(row["family"]) == member.family
+        assert float(row["lam"]) == member.lam
+        assert row["factorizable"] == str(member.factorizable)
+        if member.size is None:
+            assert row["size"] == ""
+        else:
+            assert float(row["size"]) == member.size
