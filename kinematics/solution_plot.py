@@ -4,8 +4,8 @@ matplotlib, imported when a plot is drawn.  Figures render with the Agg canvas.
 
 Four stacked panels against the family parameter lambda (symmetric log scale, linear where
 the poses' parameters are): size (mm), total rotation of the driving joint (degrees),
-fairness (mm^2 per rad^3, log scale) and clearance (mm, where computed); one line per
-family, factorizable members only.
+fairness (mm^2 per rad^3, log scale) and clearance (mm, where computed; the panel only when
+asked or when there is one); one line per family, factorizable members only.
 """
 
 import math
@@ -51,19 +51,23 @@ def linear_range(table):
     return max([s for s in spreads if s > 0] + [1.0])
 
 
-def solution_figure(table, figure=None, clearances=None, fontsize=7):
+def solution_figure(table, figure=None, clearances=None, fontsize=7, with_clearance=None):
     """Draw the criteria panels of `table` into `figure` (cleared; None: a new one of
-    FIGURE_SIZE); `clearances` {row: mm} adds clearances computed on demand.  Returns
-    (figure, axes list) in CRITERIA_PANELS order."""
+    FIGURE_SIZE); `clearances` {row: mm} adds clearances computed on demand.  The clearance
+    panel is drawn when `with_clearance` (None: when the table or `clearances` has any).
+    Returns (figure, axes list) in CRITERIA_PANELS order."""
     if not isinstance(table, SolutionTable):
         raise ValueError(f"a solution plot needs a SolutionTable, got {type(table).__name__}")
     clearances = clearances or {}
+    if with_clearance is None:
+        with_clearance = bool(clearances) or "clearance" in table.criteria
+    panels = CRITERIA_PANELS if with_clearance else CRITERIA_PANELS[:-1]
     if figure is None:
         figure = matplotlib_figure()
-        figure.set_size_inches(*FIGURE_SIZE)
+        figure.set_size_inches(FIGURE_SIZE[0], FIGURE_SIZE[1] * len(panels) / 4)
     figure.clear()
-    axes_list = list(figure.subplots(len(CRITERIA_PANELS), 1, sharex=True))
-    for axes, (attr, label, factor) in zip(axes_list, CRITERIA_PANELS):
+    axes_list = list(figure.subplots(len(panels), 1, sharex=True))
+    for axes, (attr, label, factor) in zip(axes_list, panels):
         axes.set_ylabel(label, fontsize=fontsize)
         axes.tick_params(labelsize=fontsize - 1)
         axes.grid(True, alpha=0.3)

@@ -287,7 +287,8 @@ class SolutionExplorerPanel(Panel):
         if self.table is None:
             self.figure.clear()
             return
-        _, axes_list = solution_figure(self.table, self.figure, self.clearances)
+        _, axes_list = solution_figure(self.table, self.figure, self.clearances,
+                                       with_clearance=True)
         if len(self.table):
             self.cursors = [axes.axvline(0.0, color=_CURSOR_COLOR, linewidth=1.5)
                             for axes in axes_list]

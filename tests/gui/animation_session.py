@@ -19,8 +19,9 @@ import FreeCAD as App  # noqa: E402
 import FreeCADGui as Gui  # noqa: E402
 from PySide import QtCore, QtGui  # noqa: E402
 
-from session_support import (OUT, new_document, process_events, results,  # noqa: E402
-                             start, window_shot)
+from session_support import (OUT, menu_and_toolbar_checks, new_document,  # noqa: E402
+                             process_events, record_message_boxes, results, start,
+                             window_shot)
 
 MECHANISM_FILE = os.environ["RL_GUI_MECHANISM"]
 OUR_COMMANDS = ("RL_ExportAnimation", "RL_ToolPathCurve", "RL_PoseFrames")
@@ -73,11 +74,8 @@ def setup(checks):
     Gui.activateWorkbench("RationalLinkagesWorkbench")
     checks["workbench"] = Gui.activeWorkbench().name()
     from freecad_rl import commands
-    from freecad_rl.task_panels import widgets
     state["commands"] = commands
-    # messages instead of modal boxes (the boxes are the same calls in real use)
-    widgets.show_error = lambda title, msg: messages.append(["error", title, str(msg)])
-    widgets.show_info = lambda title, msg: messages.append(["info", title, str(msg)])
+    record_message_boxes()
     doc = new_document("BennettAnimation")
     motion = commands.COMMANDS["RL_OpenMechanism"].Activated(MECHANISM_FILE, doc)
     Gui.activeDocument().activeView().viewIsometric()
@@ -406,26 +404,9 @@ def animate_panel(checks):
 
 def menu_and_toolbar(checks):
     commands = state["commands"]
-    registered = Gui.listCommands()
-    toolbars = [tb for tb in Gui.getMainWindow().findChildren(QtGui.QToolBar)
-                if tb.windowTitle() == "Rational Linkages"]
-    menus = [m for m in Gui.getMainWindow().menuBar().findChildren(QtGui.QMenu)
-             if m.title().replace("&", "") == "Rational Linkages"]
+    checks.update(menu_and_toolbar_checks(commands, OUR_COMMANDS))
     for name in OUR_COMMANDS:
-        res = commands.COMMANDS[name].GetResources()
-        text = res["MenuText"]
-        in_toolbar = [a for tb in toolbars for a in tb.actions() if a.text() == text]
-        in_menu = [a for m in menus for a in m.actions() if a.text() == text]
-        checks[name] = {"registered": name in registered,
-                        "icon_file": os.path.exists(res["Pixmap"]),
-                        "icon_loads": not QtGui.QIcon(res["Pixmap"]).isNull(),
-                        "tooltip": bool(res.get("ToolTip")), "menu_text": text,
-                        "toolbar": len(in_toolbar),
-                        "toolbar_icon": bool(in_toolbar) and not in_toolbar[0].icon().isNull(),
-                        "menu": len(in_menu),
-                        "active": bool(commands.COMMANDS[name].IsActive())}
-    letters = [commands.COMMANDS[n].GetResources()["MenuText"] for n in commands.COMMANDS]
-    checks["mnemonics"] = [t[t.index("&") + 1].lower() for t in letters if "&" in t]
+        checks[name]["active"] = bool(commands.COMMANDS[name].IsActive())
 
 
 start([setup, gif_small, gif_default, gif_standard_view, mp4, bad_arguments, cancel,

@@ -18,8 +18,10 @@ import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
 sys.path.insert(0, os.environ["RL_GUI_TESTS"])
-from session_support import (OUT, image_stats, new_document, process_events,  # noqa: E402
-                             results, start, window_shot)
+from session_support import (OUT, dialog_button, image_stats, in_sight,  # noqa: E402
+                             make_default_button, mouse, new_document, process_events,
+                             record_message_boxes, results, send_key,
+                             small_window_with_help_stub, start, task_view, window_shot)
 
 MECHANISM_FILE = os.environ["RL_GUI_MECHANISM"]
 with open(os.environ["RL_GUI_EXAMPLES"], encoding="utf-8") as _fh:
@@ -41,19 +43,11 @@ except ImportError:
 results["qtest"] = QTest is not None
 
 
-def _send_key(widget, key, text=""):
-    """What QTest.keyClick does: a key press and release sent to `widget` (they go up to
-    its parents when it does not take them)."""
-    for kind in (QtCore.QEvent.KeyPress, QtCore.QEvent.KeyRelease):
-        QtGui.QApplication.sendEvent(widget, QtGui.QKeyEvent(kind, key, QtCore.Qt.NoModifier,
-                                                             text))
-
-
 def key_click(widget, key):
     if QTest is not None:
         QTest.keyClick(widget, key)
     else:
-        _send_key(widget, key)
+        send_key(widget, key)
 
 
 def key_clicks(widget, text):
@@ -64,59 +58,7 @@ def key_clicks(widget, text):
             key = getattr(QtCore.Qt, f"Key_{char}", None) if char.isalnum() else \
                 {".": QtCore.Qt.Key_Period, "-": QtCore.Qt.Key_Minus,
                  " ": QtCore.Qt.Key_Space, ",": QtCore.Qt.Key_Comma}[char]
-            _send_key(widget, key if key is not None else QtCore.Qt.Key_unknown, char)
-
-
-def mouse(kind, widget, pos, buttons=QtCore.Qt.LeftButton):
-    """A mouse press, move (with `buttons` held) or release at `pos` (widget coordinates)."""
-    event_type = {"press": QtCore.QEvent.MouseButtonPress, "move": QtCore.QEvent.MouseMove,
-                  "release": QtCore.QEvent.MouseButtonRelease}[kind]
-    button = QtCore.Qt.NoButton if kind == "move" else QtCore.Qt.LeftButton
-    held = QtCore.Qt.NoButton if kind == "release" else buttons
-    event = QtGui.QMouseEvent(event_type, QtCore.QPointF(pos), QtCore.QPointF(
-        widget.mapToGlobal(pos)), button, held, QtCore.Qt.NoModifier)
-    QtGui.QApplication.sendEvent(widget, event)
-
-
-def task_view():
-    """FreeCAD's task view (the scroll area that shows the task panels)."""
-    for area in Gui.getMainWindow().findChildren(QtGui.QScrollArea):
-        if "TaskView" in area.metaObject().className():
-            return area
-    return None
-
-
-def global_rect(widget):
-    top_left = widget.mapToGlobal(QtCore.QPoint(0, 0))
-    return QtCore.QRect(top_left, widget.size())
-
-
-def in_sight(widget):
-    """Is `widget` shown and entirely inside the visible part of the task view (and inside
-    every scroll area between them)?"""
-    view = task_view()
-    if view is None or not widget.isVisible():
-        return False
-    rect = global_rect(widget)
-    parent = widget.parentWidget()
-    while parent is not None:
-        if isinstance(parent, QtGui.QScrollArea) and \
-                not global_rect(parent.viewport()).contains(rect):
-            return False
-        if parent is view:
-            return True
-        parent = parent.parentWidget()
-    return False
-
-
-def dialog_button(*names):
-    """The task dialog's button with one of these texts (OK, Close, ...), or None."""
-    view = task_view()
-    for box in (view.findChildren(QtGui.QDialogButtonBox) if view is not None else []):
-        for button in box.buttons():
-            if button.text().replace("&", "") in names:
-                return button
-    return None
+            send_key(widget, key if key is not None else QtCore.Qt.Key_unknown, char)
 
 
 def view_shot(name, doc, zoom=1.0):
@@ -204,11 +146,8 @@ def activate(checks):
     Gui.activateWorkbench("RationalLinkagesWorkbench")
     results["active_workbench"] = Gui.activeWorkbench().name()
     from freecad_rl import commands
-    from freecad_rl.task_panels import widgets
     state["commands"] = commands
-    # messages instead of modal boxes (the boxes are the same calls in real use)
-    widgets.show_error = lambda title, msg: messages.append(["error", title, str(msg)])
-    widgets.show_info = lambda title, msg: messages.append(["info", title, str(msg)])
+    record_message_boxes()
     results["commands"] = {name: name in Gui.listCommands() for name in commands.COMMANDS}
     resources = {}
     for name, command in commands.COMMANDS.items():
@@ -672,20 +611,6 @@ def clearance_checks(checks, panel, doc, prefix=""):
 
 def sheet_cells(doc):
     return snapshot(doc)[doc.getObjectsByLabel("Design")[0].Name]["cells"]
-
-
-def make_default_button():
-    """Make the task dialog's OK (or Close) button the default one: FreeCAD's task view
-    clicks the default button on a Return / Enter that no widget took.  Returns the
-    buttons made default."""
-    buttons = []
-    view = task_view()
-    for box in (view.findChildren(QtGui.QDialogButtonBox) if view is not None else []):
-        for button in box.buttons():
-            if button.text().replace("&", "") in ("OK", "Close"):
-                button.setDefault(True)
-                buttons.append(button)
-    return buttons
 
 
 def type_and_press_enter(panel, widget, text):
@@ -1236,43 +1161,17 @@ def two_mechanisms(checks):
         Gui.ActiveDocument = Gui.getDocument(state["doc"].Name)
 
 
-class _HelpStub:
-    """Stands in for freecad_rl.help (no browser in the tests): records the sections."""
-
-    def __init__(self):
-        self.sections = []
-
-    def open_help(self, section=None):
-        self.sections.append(section)
-
-
 def panels_in_a_small_window(checks):
     """Every panel at 1366 x 768 with the Report view open: its status and the task dialog's
     OK / Close in sight; Return / Enter in each of its spin boxes and line edits keeps it
     open; its "?" opens the help at its section."""
-    import sys
-    import types
     commands = state["commands"]
     doc = state["doc"]
     App.setActiveDocument(doc.Name)
     Gui.ActiveDocument = Gui.getDocument(doc.Name)
     Gui.Selection.clearSelection()
-    window = Gui.getMainWindow()
-    size = window.size()
-    docks = [d for d in window.findChildren(QtGui.QDockWidget)
-             if (d.objectName() or d.windowTitle()).replace(" ", "").lower() == "reportview"]
-    for dock in docks:
-        dock.show()
-    window.resize(1366, 768)
-    process_events(0.5)
-    checks["window"] = [window.width(), window.height(), any(d.isVisible() for d in docks)]
-    stub = _HelpStub()
-    real = sys.modules.get("freecad_rl.help")
-    module = types.ModuleType("freecad_rl.help")
-    module.open_help = stub.open_help
-    sys.modules["freecad_rl.help"] = module
     panels = {}
-    try:
+    with small_window_with_help_stub(checks) as stub:
         for name in ("RL_NewFromPolynomial", "RL_NewFromPoses", "RL_Animate",
                      "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
                      "RL_Export"):
@@ -1311,15 +1210,6 @@ def panels_in_a_small_window(checks):
                 panel.reject()
             process_events(0.1)
             panels[name] = row
-    finally:
-        if real is not None:
-            sys.modules["freecad_rl.help"] = real
-        else:
-            sys.modules.pop("freecad_rl.help", None)
-        for dock in docks:
-            dock.hide()
-        window.resize(size)
-        process_events(0.2)
     checks["panels"] = panels
 
 

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Run a GUI session script in FreeCAD's real GUI under Xvfb and read its results.json
-(see session_support.py)."""
+"""Run a GUI session script in FreeCAD's real GUI under Xvfb, read its results.json (see
+session_support.py) and hand a test the checks of one step."""
 
 import json
 import os
@@ -28,6 +28,15 @@ def run_session(script, out, env=None, user_cfg=None, timeout=300, screen="1600x
         f"FreeCAD GUI wrote no results:\n{proc.stdout}\n{proc.stderr}"
     with open(results_file, encoding="utf-8") as fh:
         return json.load(fh)
+
+
+def step_checks(results, step):
+    """The checks a session recorded for `step`; fails when the step did not finish or left
+    a task panel open."""
+    assert step in results["steps"], f"step {step} did not finish: {results['errors']}"
+    found = results["checks"][step]
+    assert not found.get("dialog_left_open"), f"{step} left a task panel open"
+    return found
 
 
 def keep_screenshots(results):

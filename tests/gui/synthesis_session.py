@@ -22,13 +22,15 @@ import FreeCADGui as Gui  # noqa: E402
 import numpy as np  # noqa: E402
 from PySide import QtCore, QtGui  # noqa: E402
 
-from session_support import (new_document, process_events, results, start,  # noqa: E402
-                             window_shot)
+from session_support import (dialog_button, in_sight, make_default_button,  # noqa: E402
+                             menu_and_toolbar_checks, mouse, new_document, process_events,
+                             record_message_boxes, results, send_key,
+                             small_window_with_help_stub, start, window_shot)
 
 with open(os.environ["RL_GUI_EXAMPLES"], encoding="utf-8") as _fh:
     POSES = json.load(_fh)["poses_eq4"]["poses"]
 POSE_SCALE = 25.0           # mm per unit of the Eq. 4 poses
-SAMPLES = 40                # lambda values per family in the session (the panel's default: 200)
+SAMPLES = 40                # members in the session (the panel's default: 200)
 OUR_COMMANDS = ("RL_AddPose", "RL_Synthesis", "RL_SolutionExplorer")
 messages = results["messages"]
 state = {}
@@ -122,68 +124,13 @@ def valid(obj):
     return "Invalid" not in obj.State and "Error" not in obj.State
 
 
-def task_view():
-    for area in Gui.getMainWindow().findChildren(QtGui.QScrollArea):
-        if "TaskView" in area.metaObject().className():
-            return area
-    return None
-
-
-def global_rect(widget):
-    return QtCore.QRect(widget.mapToGlobal(QtCore.QPoint(0, 0)), widget.size())
-
-
-def in_sight(widget):
-    """Shown and entirely inside the visible part of the task view (and of every scroll
-    area between them)."""
-    view = task_view()
-    if view is None or not widget.isVisible():
-        return False
-    rect = global_rect(widget)
-    parent = widget.parentWidget()
-    while parent is not None:
-        if isinstance(parent, QtGui.QScrollArea) and \
-                not global_rect(parent.viewport()).contains(rect):
-            return False
-        if parent is view:
-            return True
-        parent = parent.parentWidget()
-    return False
-
-
-def dialog_button(*names):
-    view = task_view()
-    for box in (view.findChildren(QtGui.QDialogButtonBox) if view is not None else []):
-        for button in box.buttons():
-            if button.text().replace("&", "") in names:
-                return button
-    return None
-
-
-def mouse(kind, widget, pos, buttons=QtCore.Qt.LeftButton):
-    """A mouse press, move or release at `pos` (widget coordinates), as the user makes."""
-    event_type = {"press": QtCore.QEvent.MouseButtonPress, "move": QtCore.QEvent.MouseMove,
-                  "release": QtCore.QEvent.MouseButtonRelease}[kind]
-    button = QtCore.Qt.NoButton if kind == "move" else QtCore.Qt.LeftButton
-    held = QtCore.Qt.NoButton if kind == "release" else buttons
-    event = QtGui.QMouseEvent(event_type, QtCore.QPointF(pos), QtCore.QPointF(
-        widget.mapToGlobal(pos)), button, held, QtCore.Qt.NoModifier)
-    QtGui.QApplication.sendEvent(widget, event)
-
-
 def press_enter(panel, widget):
     """Return and Enter in `widget` with the task dialog's OK the default button (FreeCAD
     presses the default button on a Return nobody took); True if the panel stayed open."""
-    view = task_view()
-    for box in (view.findChildren(QtGui.QDialogButtonBox) if view is not None else []):
-        for button in box.buttons():
-            if button.text().replace("&", "") in ("OK", "Close"):
-                button.setDefault(True)
+    make_default_button()
     widget.setFocus()
     for key in (QtCore.Qt.Key_Return, QtCore.Qt.Key_Enter):
-        for kind in (QtCore.QEvent.KeyPress, QtCore.QEvent.KeyRelease):
-            QtGui.QApplication.sendEvent(widget, QtGui.QKeyEvent(kind, key,
-                                                                 QtCore.Qt.NoModifier))
+        send_key(widget, key)
     process_events(0.1)
     return not panel.closed
 
@@ -232,11 +179,8 @@ def setup(checks):
     Gui.activateWorkbench("RationalLinkagesWorkbench")
     checks["workbench"] = Gui.activeWorkbench().name()
     from freecad_rl import commands
-    from freecad_rl.task_panels import widgets
     state["commands"] = commands
-    # messages instead of modal boxes (the boxes are the same calls in real use)
-    widgets.show_error = lambda title, msg: messages.append(["error", title, str(msg)])
-    widgets.show_info = lambda title, msg: messages.append(["info", title, str(msg)])
+    record_message_boxes()
     state["doc"] = new_document("SynthesisGui")
     checks["inactive_without_poses"] = {
         name: bool(commands.COMMANDS[name].IsActive()) for name in OUR_COMMANDS}
@@ -451,36 +395,11 @@ def explorer_panel(checks):
     checks["preview_after_cancel"] = preview_check(synthesis)
 
 
-class _HelpStub:
-    """Stands in for freecad_rl.help (no browser in the tests): records the sections."""
-
-    def __init__(self):
-        self.sections = []
-
-    def open_help(self, section=None):
-        self.sections.append(section)
-
-
 def small_window(checks):
     """The panel at 1366 x 768 with the Report view open: its status and OK in sight;
     Return / Enter in its spin box keeps it open; "?" opens its help section."""
-    import types
     commands = state["commands"]
-    window = Gui.getMainWindow()
-    size = window.size()
-    docks = [d for d in window.findChildren(QtGui.QDockWidget)
-             if (d.objectName() or d.windowTitle()).replace(" ", "").lower() == "reportview"]
-    for dock in docks:
-        dock.show()
-    window.resize(1366, 768)
-    process_events(0.5)
-    checks["window"] = [window.width(), window.height(), any(d.isVisible() for d in docks)]
-    stub = _HelpStub()
-    real = sys.modules.get("freecad_rl.help")
-    module = types.ModuleType("freecad_rl.help")
-    module.open_help = stub.open_help
-    sys.modules["freecad_rl.help"] = module
-    try:
+    with small_window_with_help_stub(checks) as stub:
         panel = commands.COMMANDS["RL_SolutionExplorer"].Activated(samples=8)
         process_events(0.5)
         ok = dialog_button("OK")
@@ -493,15 +412,6 @@ def small_window(checks):
         process_events(0.05)
         checks["help_sections"] = list(stub.sections)
         panel.reject()
-    finally:
-        if real is not None:
-            sys.modules["freecad_rl.help"] = real
-        else:
-            sys.modules.pop("freecad_rl.help", None)
-        for dock in docks:
-            dock.hide()
-        window.resize(size)
-        process_events(0.2)
 
 
 def three_poses(checks):
@@ -601,25 +511,7 @@ def bad_input(checks):
 
 def menu_and_toolbar(checks):
     commands = state["commands"]
-    registered = Gui.listCommands()
-    toolbars = [tb for tb in Gui.getMainWindow().findChildren(QtGui.QToolBar)
-                if tb.windowTitle() == "Rational Linkages"]
-    menus = [m for m in Gui.getMainWindow().menuBar().findChildren(QtGui.QMenu)
-             if m.title().replace("&", "") == "Rational Linkages"]
-    for name in OUR_COMMANDS:
-        res = commands.COMMANDS[name].GetResources()
-        text = res["MenuText"]
-        in_toolbar = [a for tb in toolbars for a in tb.actions() if a.text() == text]
-        in_menu = [a for m in menus for a in m.actions() if a.text() == text]
-        checks[name] = {"registered": name in registered,
-                        "icon_file": os.path.exists(res["Pixmap"]),
-                        "icon_loads": not QtGui.QIcon(res["Pixmap"]).isNull(),
-                        "tooltip": bool(res.get("ToolTip")), "menu_text": text,
-                        "toolbar": len(in_toolbar),
-                        "toolbar_icon": bool(in_toolbar) and not in_toolbar[0].icon().isNull(),
-                        "menu": len(in_menu)}
-    letters = [commands.COMMANDS[n].GetResources()["MenuText"] for n in commands.COMMANDS]
-    checks["mnemonics"] = [t[t.index("&") + 1].lower() for t in letters if "&" in t]
+    checks.update(menu_and_toolbar_checks(commands, OUR_COMMANDS))
     checks["separate_group"] = commands.TOOLBAR_COMMANDS[-4:] == ["Separator"] + \
         list(OUR_COMMANDS)
 

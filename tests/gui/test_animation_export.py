@@ -19,7 +19,8 @@ from PIL import Image, ImageSequence
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
-from launcher import keep_screenshots, run_session, save_mechanism_file  # noqa: E402
+from launcher import (keep_screenshots, run_session, save_mechanism_file,  # noqa: E402
+                      step_checks)
 
 STEPS = ["setup", "gif_small", "gif_default", "gif_standard_view", "mp4", "bad_arguments",
          "cancel", "export_panel", "geometry_commands", "animate_panel", "menu_and_toolbar",
@@ -35,13 +36,6 @@ def run(tmp_path_factory):
     results["out"] = str(out)
     keep_screenshots(results)
     return results
-
-
-def checks(run, step):
-    assert step in run["steps"], f"step {step} did not finish: {run['errors']}"
-    found = run["checks"][step]
-    assert not found.get("dialog_left_open"), f"{step} left a task panel open"
-    return found
 
 
 def gif_frames(path):
@@ -87,7 +81,7 @@ def test_no_errors_in_session(run):
 
 
 def test_small_gif_has_the_frames_size_loop_and_rate(run):
-    c = checks(run, "gif_small")
+    c = step_checks(run, "gif_small")
     frames, durations, loop = gif_frames(c["path"])
     assert len(frames) == 24
     assert all(f.shape == (240, 320, 3) for f in frames)
@@ -99,7 +93,7 @@ def test_small_gif_has_the_frames_size_loop_and_rate(run):
 
 
 def test_small_gif_leaves_everything_as_it_was(run):
-    c = checks(run, "gif_small")
+    c = step_checks(run, "gif_small")
     assert c["unchanged"] == {k: True for k in ("angle", "undo", "redo", "camera",
                                                 "picture_method", "placements")}
     assert c["angle_after"] == 37.0
@@ -112,7 +106,7 @@ def test_small_gif_leaves_everything_as_it_was(run):
 
 def test_default_gif_120_frames_800x600(run):
     """The default export's file (its time is benchmarks/bench_animation.py's business)."""
-    c = checks(run, "gif_default")
+    c = step_checks(run, "gif_default")
     frames, durations, loop = gif_frames(c["path"])
     assert len(frames) == 120 and loop == 0
     assert all(f.shape == (600, 800, 3) for f in frames)
@@ -122,7 +116,7 @@ def test_default_gif_120_frames_800x600(run):
 
 
 def test_a_standard_view_is_fitted_and_the_view_restored(run):
-    c = checks(run, "gif_standard_view")
+    c = step_checks(run, "gif_standard_view")
     iso, _, _ = gif_frames(c["path"])
     front, _, _ = gif_frames(c["front_path"])
     assert len(iso) == len(front) == 12
@@ -140,7 +134,7 @@ def test_a_standard_view_is_fitted_and_the_view_restored(run):
 
 
 def test_mp4_is_h264_with_the_frames_and_size(run):
-    c = checks(run, "mp4")
+    c = step_checks(run, "mp4")
     small = ffprobe(c["path"])
     assert small["codec_name"] == "h264" and small["pix_fmt"] == "yuv420p"
     assert (small["width"], small["height"]) == (320, 240)
@@ -154,7 +148,7 @@ def test_mp4_is_h264_with_the_frames_and_size(run):
 
 
 def test_bad_arguments_and_stale_documents_are_refused(run):
-    c = checks(run, "bad_arguments")
+    c = step_checks(run, "bad_arguments")
     for name in ("extension_avi", "extension_none"):
         kind, text = c[name]
         assert kind == "ValueError" and ".gif" in text and ".mp4" in text, text
@@ -174,7 +168,7 @@ def test_bad_arguments_and_stale_documents_are_refused(run):
 
 
 def test_cancel_leaves_no_file_and_the_old_one_intact(run):
-    c = checks(run, "cancel")
+    c = step_checks(run, "cancel")
     for name in ("gif_over_old", "gif_new", "mp4_new"):
         assert c[name] == ["RuntimeError", "cancelled"], c[name]
         assert c[name + "_calls"] == 10               # it stopped at the first False
@@ -185,7 +179,7 @@ def test_cancel_leaves_no_file_and_the_old_one_intact(run):
 
 
 def test_export_panel_ok_writes_the_file(run):
-    c = checks(run, "export_panel")
+    c = step_checks(run, "export_panel")
     assert c["is_active"] is True and c["panel"] == "AnimationExportPanel"
     assert c["dialog_open"] is True
     assert c["defaults"] == [f"{c['label']}.gif", 120, 30, 800, 600, None]
@@ -198,7 +192,7 @@ def test_export_panel_ok_writes_the_file(run):
 
 
 def test_export_panel_errors_and_cancel_are_said_in_its_status(run):
-    c = checks(run, "export_panel")
+    c = step_checks(run, "export_panel")
     assert c["bad_accept"] is False and c["bad_still_open"] is True
     kind, text = c["bad_status"]
     assert kind == "error" and ".gif" in text and ".mp4" in text
@@ -210,7 +204,7 @@ def test_export_panel_errors_and_cancel_are_said_in_its_status(run):
 
 
 def test_tool_path_and_pose_frame_commands_are_one_undo_step_each(run):
-    c = checks(run, "geometry_commands")
+    c = step_checks(run, "geometry_commands")
     type_id, shape_type, curve_type, closed = c["curve"]
     assert shape_type in ("Edge", "Wire") and curve_type == "BSplineCurve" and closed
     assert c["curve_undo_steps"] == 1
@@ -223,7 +217,7 @@ def test_tool_path_and_pose_frame_commands_are_one_undo_step_each(run):
 
 
 def test_animate_panel_plot_and_cursor(run):
-    c = checks(run, "animate_panel")
+    c = step_checks(run, "animate_panel")
     assert c["speed"] == 150.0                       # the user's preference
     assert c["plot_note"] == "" and c["has_plot"] is True
     assert c["joint_lines"] == [f"joint {j}" for j in range(4)]
@@ -239,7 +233,7 @@ def test_animate_panel_plot_and_cursor(run):
 def test_animate_panel_cursor_is_drawn_where_the_angle_is(run):
     """What the canvas shows: the cursor's column at the angle, none where it was; moving
     it draws no full plot again."""
-    c = checks(run, "animate_panel")
+    c = step_checks(run, "animate_panel")
     for name in ("cursor_pixels_start", "cursor_pixels_new", "cursor_pixels_after_play"):
         found, rows = c[name]
         assert found >= 0.8 * rows, (name, found, rows)
@@ -253,7 +247,7 @@ def test_animate_panel_cursor_is_drawn_where_the_angle_is(run):
 
 
 def test_commands_in_menu_and_toolbar_with_icons(run):
-    c = checks(run, "menu_and_toolbar")
+    c = step_checks(run, "menu_and_toolbar")
     for name in ("RL_ExportAnimation", "RL_ToolPathCurve", "RL_PoseFrames"):
         row = c[name]
         assert row["registered"] and row["icon_file"] and row["icon_loads"], name

@@ -12,7 +12,8 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from launcher import REPO, keep_screenshots, run_session, save_mechanism_file  # noqa: E402
+from launcher import (REPO, keep_screenshots, run_session, save_mechanism_file,  # noqa: E402
+                      step_checks)
 from png_reader import read_png  # noqa: E402
 
 
@@ -52,13 +53,6 @@ PRINT_FILES = sorted([f"{part}.{ext}" for part in BENNETT_PARTS for ext in ("stl
                      + ["plate_1.3mf", "parts.csv", "parts.txt", "design.csv"])
 
 
-def checks(run, step):
-    assert step in run["steps"], f"step {step} did not finish: {run['errors']}"
-    found = run["checks"][step]
-    assert not found.get("dialog_left_open"), f"{step} left a task panel open"
-    return found
-
-
 def test_no_errors_in_session(gui_run):
     assert gui_run["errors"] == []
     assert gui_run["steps"] == STEPS
@@ -71,7 +65,7 @@ def test_workbench_activates(gui_run):
 def test_every_command_registered_with_menu_toolbar_icon_tooltip(gui_run):
     assert sorted(gui_run["commands"]) == sorted(COMMANDS)
     assert all(gui_run["commands"].values())
-    c = checks(gui_run, "activate")
+    c = step_checks(gui_run, "activate")
     for name, res in c["resources"].items():
         assert res == {"icon": True, "menu_text": True, "tooltip": True}, name
     assert c["toolbar_has_all"] is True
@@ -80,7 +74,7 @@ def test_every_command_registered_with_menu_toolbar_icon_tooltip(gui_run):
 
 def test_menu_entries_have_accelerators(gui_run):
     """Each menu entry has one Alt + letter (the & in MenuText), no two the same."""
-    c = checks(gui_run, "activate")
+    c = step_checks(gui_run, "activate")
     texts = c["menu_texts"]
     assert all(t.count("&") == 1 and t[t.index("&") + 1].isalpha() for t in texts), texts
     letters = [t[t.index("&") + 1].lower() for t in texts]
@@ -90,7 +84,7 @@ def test_menu_entries_have_accelerators(gui_run):
 
 
 def test_new_mechanism_commands_make_a_document(gui_run):
-    c = checks(gui_run, "inactive_without_document")
+    c = step_checks(gui_run, "inactive_without_document")
     for name, panel in (("RL_NewFromPolynomial", "PolynomialPanel"),
                         ("RL_NewFromPoses", "PosesPanel")):
         assert c[f"{name}_without_document"] == [panel, True, 1]
@@ -98,15 +92,15 @@ def test_new_mechanism_commands_make_a_document(gui_run):
 
 
 def test_is_active_without_and_with_a_mechanism(gui_run):
-    c = checks(gui_run, "inactive_without_document")
+    c = step_checks(gui_run, "inactive_without_document")
     # opening a file and the new mechanisms need no document (they make one)
     new = ("RL_OpenMechanism", "RL_NewFromPolynomial", "RL_NewFromPoses", "RL_AddPose")
     assert c["no_document"] == {name: name in new for name in COMMANDS}
     assert c["empty_document"] == {name: name in new for name in COMMANDS}
     # a mechanism without Pose objects or a Synthesis: all but the synthesis commands
     expected = {n: n not in SYNTHESIS_COMMANDS for n in COMMANDS}
-    assert checks(gui_run, "open_and_save")["with_mechanism"] == expected
-    final = checks(gui_run, "final_states")
+    assert step_checks(gui_run, "open_and_save")["with_mechanism"] == expected
+    final = step_checks(gui_run, "final_states")
     assert final["with_mechanism"] == expected
     # while a task panel is open, no other panel (or export) can start
     assert all(not final["while_panel_open"][n] for n in PANEL_COMMANDS)
@@ -114,7 +108,7 @@ def test_is_active_without_and_with_a_mechanism(gui_run):
 
 
 def test_open_builds_the_full_mechanism_and_save_writes_it(gui_run):
-    c = checks(gui_run, "open_and_save")
+    c = step_checks(gui_run, "open_and_save")
     assert gui_run["opened"] is True
     assert c["opened_into_active_document"] is True
     for label in ("Design", "Assembly", "Motion", "Link0", "Link1", "Link2", "Link3",
@@ -134,7 +128,7 @@ def test_open_builds_the_full_mechanism_and_save_writes_it(gui_run):
 
 
 def test_polynomial_panel(gui_run):
-    c = checks(gui_run, "polynomial_panel")
+    c = step_checks(gui_run, "polynomial_panel")
     assert c["dialog_open"] is True
     assert all(not c["is_active_while_open"][n] for n in PANEL_COMMANDS)
     # off the Study quadric: shown before building, OK refuses, nothing is lost
@@ -160,7 +154,7 @@ def test_polynomial_panel(gui_run):
 
 
 def test_poses_panel(gui_run):
-    c = checks(gui_run, "poses_panel")
+    c = step_checks(gui_run, "poses_panel")
     # four selected Placements (the paper's Eq. 4 poses, 100 mm per unit)
     assert c["from_selection_ok"] is True
     assert c["families"] == 2
@@ -183,7 +177,7 @@ def test_poses_panel(gui_run):
 def test_poses_panel_hint_and_numbering(gui_run):
     """An empty panel shows a hint; poses are numbered from 1 (the panel's lines) in what
     the panel says, the kinematics' own messages (from 0) included."""
-    c = checks(gui_run, "poses_panel")
+    c = step_checks(gui_run, "poses_panel")
     text, kind = c["empty_status"]
     assert kind == "hint" and "3 or 4 poses" in text and "got 0" not in text
     assert c["empty_preview"] is False
@@ -203,7 +197,7 @@ def test_poses_panel_hint_and_numbering(gui_run):
 
 
 def test_animate_panel(gui_run):
-    c = checks(gui_run, "animate_panel")
+    c = step_checks(gui_run, "animate_panel")
     assert c["dialog_open"] is True
     assert c["initial_status"][1] == "hint"
     # Return / Enter in the Angle and Speed boxes: the value is taken, the panel stays open
@@ -234,7 +228,7 @@ def test_animation_frame_cost_is_recorded(gui_run):
 
 
 def test_collision_panel(gui_run):
-    c = checks(gui_run, "collision_panel")
+    c = step_checks(gui_run, "collision_panel")
     assert c["records"] > 0 and c["list_items"] == c["records"]
     assert "collision(s)" in c["summary"] and "contact" not in c["summary"]
     assert "\N{DEGREE SIGN}" in c["first_item"] and "links" in c["first_item"]
@@ -273,14 +267,14 @@ def assert_clearance_shown(c, prefix, collision_free):
 
 
 def test_collision_panel_shows_the_certified_clearance(gui_run):
-    c = checks(gui_run, "collision_panel")
+    c = step_checks(gui_run, "collision_panel")
     assert_clearance_shown(c, "", collision_free=False)  # the session's mechanism collides
     assert c["lower_bound"] < 0
 
 
 def test_make_collision_free_command(gui_run):
     """On the paper's Bennett (Eq. 2) at 200 mm per unit, which collides as built."""
-    c = checks(gui_run, "collision_free_command")
+    c = step_checks(gui_run, "collision_free_command")
     assert c["scale"] == 200.0 and c["initial_collision_free"] is False
     assert c["active_with_mechanism"] is True
     assert c["opened"] == "CollisionFreePanel" and c["dialog_open"] is True
@@ -326,7 +320,7 @@ def test_make_collision_free_command(gui_run):
 
 
 def test_physical_model_panel(gui_run):
-    c = checks(gui_run, "physical_model_panel")
+    c = step_checks(gui_run, "physical_model_panel")
     assert c["rows"] == 4
     assert "collision" in c["initial_status"]
     assert c["cell_changed"] == 6.0 and c["link_changed"] is True
@@ -356,7 +350,7 @@ def test_physical_model_panel(gui_run):
 
 def test_export_command(gui_run):
     """Activated(folder), as macros call it: exports at once (no panel), returns the paths."""
-    c = checks(gui_run, "export_command")
+    c = step_checks(gui_run, "export_command")
     assert c["files"] == PRINT_FILES
     assert c["all_exist"] is True and c["reported"] is True
     assert "design.csv" in c["report"] and "plate_1.3mf" in c["report"]
@@ -367,7 +361,7 @@ def test_commands_act_on_the_selected_mechanism(gui_run):
     """Two mechanisms in one document: nothing selected, a command asks (a message box, no
     export); with a link of the 6R selected it exports the 6R's parts and animates the 6R;
     with the Bennett's sheet selected it saves the Bennett."""
-    c = checks(gui_run, "two_mechanisms")
+    c = step_checks(gui_run, "two_mechanisms")
     assert c["unselected_export"] is None
     assert [m[0] for m in c["unselected_message"]] == ["error"]
     assert "2 mechanisms" in c["unselected_message"][0][2]
@@ -379,7 +373,7 @@ def test_commands_act_on_the_selected_mechanism(gui_run):
 
 
 def test_unwritable_folder_is_a_message_box(gui_run):
-    c = checks(gui_run, "two_mechanisms")
+    c = step_checks(gui_run, "two_mechanisms")
     assert c["blocked_export"] is None
     [(kind, _, text)] = c["blocked_message"]
     assert kind == "error" and "a file" in text and "not a folder" in text
@@ -387,7 +381,7 @@ def test_unwritable_folder_is_a_message_box(gui_run):
 
 
 def test_export_panel_settings(gui_run):
-    c = checks(gui_run, "export_panel")
+    c = step_checks(gui_run, "export_panel")
     assert c["pin_icon"] == ["Pin.svg", True, True]  # the pins' icon in the tree
     assert c["active_with_mechanism"] is True
     assert c["opened"] == "ExportPanel" and c["dialog_open"] is True
@@ -417,7 +411,7 @@ def test_export_panel_settings(gui_run):
 
 
 def test_export_panel_writes_the_print_files(gui_run):
-    c = checks(gui_run, "export_panel")
+    c = step_checks(gui_run, "export_panel")
     assert c["result"] == "MechanismExport"
     assert c["paths"] == PRINT_FILES and c["files"] == PRINT_FILES
     assert c["all_nonempty"] is True and c["plate_is_3mf"] is True
@@ -450,7 +444,7 @@ def test_export_panel_writes_the_print_files(gui_run):
 
 
 def test_export_panel_errors_and_cancel(gui_run):
-    c = checks(gui_run, "export_panel")
+    c = step_checks(gui_run, "export_panel")
     # a folder that cannot be made: the message in the status, no traceback, no box
     assert c["error_result"] is None and c["error_still_open"] is True
     assert "cannot create the folder" in c["error_status"]
@@ -469,7 +463,7 @@ def test_export_panel_errors_and_cancel(gui_run):
 
 
 def test_export_panel_screws_and_a_small_bed(gui_run):
-    c = checks(gui_run, "export_panel")
+    c = step_checks(gui_run, "export_panel")
     assert c["screws_result"] == "MechanismExport"
     # the hardware of M4 joints: a screw and a nut per joint, listed in the panel
     hardware = c["screws_hardware"]
@@ -498,7 +492,7 @@ def test_export_panel_screws_and_a_small_bed(gui_run):
 
 def test_commands_run_from_the_command_manager(gui_run):
     """Gui.runCommand, as a toolbar button or menu entry does: no arguments."""
-    c = checks(gui_run, "run_command")
+    c = step_checks(gui_run, "run_command")
     assert c["animate_opened"] == "AnimatePanel"
     assert c["animate_moved"] is True and c["animate_accept"] is True
     assert c["animate_undo_steps"] == 1 and c["no_active_panel"] is True
@@ -545,7 +539,7 @@ def test_screenshots_are_not_blank(gui_run):
 def test_animation_shows_the_measured_display_rate(gui_run):
     """The status says how many frames were shown in the last second (what the session
     itself counted), not the timer's rate."""
-    rate = checks(gui_run, "animate_panel")["display_rate"]
+    rate = step_checks(gui_run, "animate_panel")["display_rate"]
     assert rate["kind"] == "ok" and "timer" not in rate["status"]
     assert rate["status"].startswith(f"{rate['panel_rate']:.1f} frames/s shown")
     # the frames the 3D view painted (counted by the session too), one per model update
@@ -565,7 +559,7 @@ PANEL_HELP = {"RL_NewFromPolynomial": "polynomial", "RL_NewFromPoses": "poses",
 def test_panels_fit_a_small_window(gui_run):
     """At 1366 x 768 with the Report view open, every panel's status and the task dialog's
     OK / Close are in sight, without scrolling the task view."""
-    c = checks(gui_run, "panels_in_a_small_window")
+    c = step_checks(gui_run, "panels_in_a_small_window")
     assert c["window"] == [1366, 768, True]
     assert sorted(c["panels"]) == sorted(PANEL_COMMANDS)
     for name, row in c["panels"].items():
@@ -577,19 +571,19 @@ def test_panels_fit_a_small_window(gui_run):
 def test_enter_never_closes_a_panel(gui_run):
     """Return / Enter in every spin box and line edit of every panel (with OK the default
     button) leaves the panel open; on the task view itself it presses OK (the control)."""
-    c = checks(gui_run, "panels_in_a_small_window")
+    c = step_checks(gui_run, "panels_in_a_small_window")
     for name, row in c["panels"].items():
         assert row["enter_boxes"] > 0 and row["enter_kept_open"] is True, (name, row)
     assert c["control_enter_on_task_view_closes"] is True
 
 
 def test_new_panels_open_with_a_hint(gui_run):
-    c = checks(gui_run, "panels_in_a_small_window")
+    c = step_checks(gui_run, "panels_in_a_small_window")
     assert c["panels"]["RL_NewFromPolynomial"]["status_kind"] == "hint"
     assert c["panels"]["RL_NewFromPoses"]["status_kind"] == "hint"
 
 
 def test_help_button_of_every_panel(gui_run):
-    c = checks(gui_run, "panels_in_a_small_window")
+    c = step_checks(gui_run, "panels_in_a_small_window")
     for name, row in c["panels"].items():
         assert row["help_sections"] == [PANEL_HELP[name]], name

@@ -16,7 +16,7 @@ import pytest
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
-from launcher import REPO, keep_screenshots, run_session  # noqa: E402
+from launcher import REPO, keep_screenshots, run_session, step_checks  # noqa: E402
 from png_reader import read_png  # noqa: E402
 
 STEPS = ["setup", "add_poses", "synthesis_command", "drag_pose", "explorer_panel",
@@ -43,13 +43,6 @@ def run(tmp_path_factory):
     return results
 
 
-def checks(run, step):
-    assert step in run["steps"], f"step {step} did not finish: {run['errors']}"
-    found = run["checks"][step]
-    assert not found.get("dialog_left_open"), f"{step} left a task panel open"
-    return found
-
-
 def assert_reaches_poses(reached):
     """Every pose k >= 1: the tool frame at pose k's parameter is pose k."""
     for k, (mm, deg) in reached.items():
@@ -72,17 +65,17 @@ def test_no_errors_in_session(run):
 
 
 def test_commands_need_poses_and_a_synthesis(run):
-    c = checks(run, "setup")
+    c = step_checks(run, "setup")
     assert c["workbench"] == "RationalLinkagesWorkbench"
     assert c["inactive_without_poses"] == {"RL_AddPose": True, "RL_Synthesis": False,
                                            "RL_SolutionExplorer": False}
-    assert checks(run, "add_poses")["active_with_poses"] == {
+    assert step_checks(run, "add_poses")["active_with_poses"] == {
         "RL_AddPose": True, "RL_Synthesis": True, "RL_SolutionExplorer": False}
-    assert checks(run, "synthesis_command")["explorer_active"] is True
+    assert step_checks(run, "synthesis_command")["explorer_active"] is True
 
 
 def test_add_pose_at_the_origin_beside_the_last_and_at_placements(run):
-    c = checks(run, "add_poses")
+    c = step_checks(run, "add_poses")
     assert c["first"] == [1, True, 1]                    # identity: Eq. 4's pose 1
     x, y, z, size = c["beside_offset"]
     assert (x, y, z) == (2 * size, 0.0, 0.0) and size > 0
@@ -96,12 +89,12 @@ def test_add_pose_at_the_origin_beside_the_last_and_at_placements(run):
 
 
 def test_add_pose_takes_a_selected_objects_placement(run):
-    mm, angle = checks(run, "bad_input")["at_box"]
+    mm, angle = step_checks(run, "bad_input")["at_box"]
     assert mm < 1e-9 and min(angle, 2 * math.pi - angle) < 1e-9
 
 
 def test_synthesis_from_the_selected_poses_builds_the_6r(run):
-    c = checks(run, "synthesis_command")
+    c = step_checks(run, "synthesis_command")
     label, is_valid, status = c["synthesis"]
     assert label == "Synthesis" and is_valid, status
     assert "6R" in status and "4 poses" in status
@@ -115,7 +108,7 @@ def test_synthesis_from_the_selected_poses_builds_the_6r(run):
 
 
 def test_dragged_pose_moves_the_preview_before_any_recompute(run):
-    c = checks(run, "drag_pose")
+    c = step_checks(run, "drag_pose")
     assert_preview_through_poses(c["preview_before"])
     assert c["origin_moved"] > 1.0                          # a real move of pose 2
     assert_preview_through_poses(c["preview_after"])        # all four current origins
@@ -126,7 +119,7 @@ def test_dragged_pose_moves_the_preview_before_any_recompute(run):
 
 
 def test_recompute_after_the_drag_reaches_the_new_pose(run):
-    c = checks(run, "drag_pose")
+    c = step_checks(run, "drag_pose")
     is_valid, status = c["valid_after_recompute"]
     assert is_valid, status
     assert c["mechanism_changed"] is True
@@ -135,7 +128,7 @@ def test_recompute_after_the_drag_reaches_the_new_pose(run):
 
 
 def test_explorer_lists_both_families(run):
-    c = checks(run, "explorer_panel")
+    c = step_checks(run, "explorer_panel")
     assert c["panel"] == ["SolutionExplorerPanel", True, True]
     kind, text = c["status"]
     assert kind == "ok" and "2 families" in text, text
@@ -154,7 +147,7 @@ def test_explorer_lists_both_families(run):
 def test_plot_draws_each_family_against_lambda(run):
     """Size, rotation and fairness: one line per family through all its (factorizable)
     members and the cursor at the selected member; clearance: points where computed."""
-    c = checks(run, "explorer_panel")
+    c = step_checks(run, "explorer_panel")
     per_family = c["rows_per_family"]
     lines = c["plot_lines"]
     for axes in lines["axes"][:3]:
@@ -169,7 +162,7 @@ def test_plot_draws_each_family_against_lambda(run):
 
 
 def test_best_by_size_is_no_larger_than_lambda_zero(run):
-    c = checks(run, "explorer_panel")
+    c = step_checks(run, "explorer_panel")
     row, size, family, lam, smallest, text = c["best_size"]
     assert row is not None and text == "size"
     assert size == smallest
@@ -181,7 +174,7 @@ def test_best_by_size_is_no_larger_than_lambda_zero(run):
 
 
 def test_hover_and_click_preview_the_member(run):
-    c = checks(run, "explorer_panel")
+    c = step_checks(run, "explorer_panel")
     row, to_expected, from_start = c["hover"]
     assert to_expected is not None and to_expected < FLOAT_TOL_MM
     assert from_start is None or from_start > 1.0            # another tool path
@@ -191,7 +184,7 @@ def test_hover_and_click_preview_the_member(run):
 
 
 def test_clearance_of_the_selected_member_on_demand(run):
-    c = checks(run, "explorer_panel")
+    c = step_checks(run, "explorer_panel")
     value, text, kind, status = c["clearance"]
     assert value is not None and math.isfinite(value)
     assert text == f"{value:.3f}" and f"clearance {value:.3f} mm" in status
@@ -201,7 +194,7 @@ def test_clearance_of_the_selected_member_on_demand(run):
 
 
 def test_ok_builds_the_chosen_member_in_one_undo_step(run):
-    c = checks(run, "explorer_panel")
+    c = step_checks(run, "explorer_panel")
     _, size, family, lam, _, _ = c["best_size"]
     assert c["ok"] is True and c["closed"] is True
     new_family, new_lam, is_valid, status = c["after_ok"]
@@ -214,20 +207,20 @@ def test_ok_builds_the_chosen_member_in_one_undo_step(run):
 
 
 def test_explore_again_keeps_the_selection_near(run):
-    c = checks(run, "explorer_panel")
+    c = step_checks(run, "explorer_panel")
     count, family, again_family, lam, again_lam, nearest = c["explore_again"]
-    assert count == 2 * 10
+    assert count == 10     # samples = members, shared by the two families
     assert again_family == family and abs(again_lam - lam) == nearest
 
 
 def test_cancel_changes_nothing(run):
-    c = checks(run, "explorer_panel")
+    c = step_checks(run, "explorer_panel")
     assert c["cancel"] == [True, True]
     assert_preview_through_poses(c["preview_after_cancel"])  # the Synthesis's own path
 
 
 def test_panel_fits_a_small_window(run):
-    c = checks(run, "small_window")
+    c = step_checks(run, "small_window")
     assert c["window"] == [1366, 768, True]
     assert c["status_in_sight"] and c["selection_status_in_sight"]
     assert c["ok_in_sight"] and c["help_in_sight"]
@@ -243,7 +236,7 @@ def test_help_page_has_the_sections(run):
 
 
 def test_three_poses_have_nothing_to_explore(run):
-    c = checks(run, "three_poses")
+    c = step_checks(run, "three_poses")
     is_valid, links, poses = c["synthesis"]
     assert is_valid and links == 4 and poses == 3
     for k, mm in c["tool_frame_at_pose"].items():
@@ -256,7 +249,7 @@ def test_three_poses_have_nothing_to_explore(run):
 
 
 def test_bad_selections_give_a_message_not_a_traceback(run):
-    c = checks(run, "bad_input")
+    c = step_checks(run, "bad_input")
     refused, said = c["two_selected"]
     assert refused and len(said) == 1
     kind, title, text = said[0]
@@ -274,7 +267,7 @@ def test_bad_selections_give_a_message_not_a_traceback(run):
 
 
 def test_commands_in_menu_and_toolbar_with_icons(run):
-    c = checks(run, "menu_and_toolbar")
+    c = step_checks(run, "menu_and_toolbar")
     for name in COMMANDS:
         row = c[name]
         assert row["registered"] and row["icon_file"] and row["icon_loads"], name
@@ -287,7 +280,7 @@ def test_commands_in_menu_and_toolbar_with_icons(run):
 def test_solution_explorer_screenshot(run):
     """The docs' picture: the panel, and the 3D view with the best member's tool path drawn
     in the preview's colour."""
-    c = checks(run, "explorer_panel")
+    c = step_checks(run, "explorer_panel")
     path = next(p for p in run["screenshots"] if p.endswith("solution_explorer_panel.png"))
     width, height, pixels = read_png(path)
     assert width >= 1000 and height >= 700

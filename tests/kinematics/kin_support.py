@@ -207,11 +207,23 @@ def rodrigues(axis, angle):
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
 
 
-# --- mechanisms for the physical-model and collision tests ----------------------------------
+# --- the paper's Eq. 4 and Eq. 5; mechanisms for the physical-model and collision tests ----
 
 #: The paper's four poses of Eq. 4 (Study parameters; the first is the identity).
 EQ4_POSES = [[1, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 1, 1, 0, 1, 0], [1, 2, 0, 0, -2, 1, 0, 0],
              [3, 0, 1, 0, 1, 0, -3, 0]]
+#: The paper's Eq. 5, the cubic through the Eq. 4 poses: 8 x 4 exact coefficients (row i =
+#: Study parameter p_i, highest degree first), with the misprinted dual coefficient 60.28125 t
+#: of p4 replaced by 0.28125 t = 9/32 t, the only value that satisfies the Study condition
+#: (checked in test_interpolation.py's test_eq5_misprint).
+EQ5_COEFFS = [[1, Fraction(-7, 16), Fraction(-11, 64), 0],
+              [0, Fraction(1, 4), Fraction(-1, 4), Fraction(-5, 64)],
+              [0, Fraction(5, 16), Fraction(-5, 64), Fraction(-5, 128)],
+              [0, Fraction(-1, 16), Fraction(7, 64), Fraction(-5, 128)],
+              [0, 0, Fraction(9, 32), 0],
+              [0, Fraction(1, 8), Fraction(-1, 8), Fraction(-5, 128)],
+              [0, -1, Fraction(11, 32), Fraction(5, 64)],
+              [0, 0, 0, 0]]
 
 
 def fresh_mechanism(m):

@@ -9,19 +9,7 @@ import pytest
 
 from kinematics import DualQuaternion, FactorizationProvider, RationalMechanism
 from kinematics.interpolation import CubicFamily, InterpolationError, MotionInterpolation
-
-EQ4 = [[1, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 1, 1, 0, 1, 0], [1, 2, 0, 0, -2, 1, 0, 0],
-       [3, 0, 1, 0, 1, 0, -3, 0]]
-# Eq. 5 with the misprinted dual coefficient 60.28125 t of p4 replaced by 0.28125 t = 9/32 t,
-# the only value that satisfies the Study condition (checked in test_eq5_misprint).
-EQ5 = [[1, F(-7, 16), F(-11, 64), 0],
-       [0, F(1, 4), F(-1, 4), F(-5, 64)],
-       [0, F(5, 16), F(-5, 64), F(-5, 128)],
-       [0, F(-1, 16), F(7, 64), F(-5, 128)],
-       [0, 0, F(9, 32), 0],
-       [0, F(1, 8), F(-1, 8), F(-5, 128)],
-       [0, -1, F(11, 32), F(5, 64)],
-       [0, 0, 0, 0]]
+from kin_support import EQ4_POSES as EQ4, EQ5_COEFFS as EQ5
 
 
 def _study_poly(c):

@@ -17,20 +17,9 @@ from kinematics.bodies import PhysicalParameters, link_dimensions
 from kinematics.clearance import body_model, clearance_by_angle
 from kinematics.interpolation import CubicFamily, InterpolationError, MotionInterpolation
 from kinematics.solution_explorer import MAX_SAMPLES, explore_solutions, fairness
-from kin_support import (assert_projectively_equal, product_at, product_curve,
-                         random_rotation_factor)
+from kin_support import (EQ4_POSES as EQ4, EQ5_COEFFS as EQ5, assert_projectively_equal,
+                         product_at, product_curve, random_rotation_factor)
 
-EQ4 = [[1, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 1, 1, 0, 1, 0], [1, 2, 0, 0, -2, 1, 0, 0],
-       [3, 0, 1, 0, 1, 0, -3, 0]]
-# Eq. 5 with the misprinted 60.28125 t of p4 replaced by 9/32 t (see test_interpolation.py)
-EQ5 = [[1, F(-7, 16), F(-11, 64), 0],
-       [0, F(1, 4), F(-1, 4), F(-5, 64)],
-       [0, F(5, 16), F(-5, 64), F(-5, 128)],
-       [0, F(-1, 16), F(7, 64), F(-5, 128)],
-       [0, 0, F(9, 32), 0],
-       [0, F(1, 8), F(-1, 8), F(-5, 128)],
-       [0, -1, F(11, 32), F(5, 64)],
-       [0, 0, 0, 0]]
 EQ4_SAMPLES = 12
 SCALE = 2.0
 

@@ -22,7 +22,7 @@ def table():
 
 
 def test_lines_are_the_members_values(table):
-    figure, axes_list = solution_figure(table)
+    figure, axes_list = solution_figure(table, with_clearance=True)
     assert len(axes_list) == len(CRITERIA_PANELS)
     for axes, (attr, _, factor) in zip(axes_list, CRITERIA_PANELS):
         lines = {line.get_label(): line for line in axes.get_lines()}
@@ -35,8 +35,9 @@ def test_lines_are_the_members_values(table):
             line = lines[f"family {family}"]
             assert np.array_equal(line.get_xdata(), [m.lam for m in members])
             assert np.allclose(line.get_ydata(), [getattr(m, attr) * factor for m in members])
-    # no clearance computed: that panel is empty
+    # no clearance computed: that panel is empty, and left out unless asked for
     assert axes_list[-1].get_lines() == []
+    assert len(solution_figure(table)[1]) == len(CRITERIA_PANELS) - 1
     assert math.isclose(CRITERIA_PANELS[1][2], 180 / math.pi)
 
 
