@@ -52,7 +52,8 @@ from .limits import MAX_MAGNITUDE, real_number
 from .mechanism import RationalMechanism
 from .physical import dh_parameters
 
-__all__ = ["SolutionMember", "SolutionTable", "explore_solutions", "family_parameters",
+__all__ = ["SolutionMember", "SolutionTable", "explore_solutions", "member_clearance",
+           "family_parameters",
            "fairness", "CRITERIA", "MAX_SAMPLES"]
 
 #: The criteria a table can rank by; "clearance" only when it was computed.
@@ -353,14 +354,20 @@ def _member_of(index, family, lam, curve, scale, physical):
     value = None
     if physical is not None:
         try:
-            design = mechanism.get_design(scale)
-            dims = link_dimensions(design.dh, design.connection_points, physical)
-            value = float(certified_clearance(mechanism, scale,
-                                              body_model(mechanism, scale, dims)).lower_bound)
+            value = float(member_clearance(mechanism, scale, physical).lower_bound)
         except ValueError as exc:
             notes.append(f"clearance: {exc}")
     return SolutionMember(index, float(lam), curve, mechanism, True, None, size,
                           total_rotation, smoothness, value, "; ".join(notes) or None)
+
+
+def member_clearance(mechanism, scale, physical=None, joint_length=41.0):
+    """The certified clearance (kinematics.clearance.ClearanceResult, mm) of a member's 6R
+    printed at `scale` (mm per unit) with its default connection points fitted to
+    `joint_length` (mm) and the physical cells `physical` (as for explore_solutions)."""
+    design = mechanism.get_design(scale, joint_length)
+    dims = link_dimensions(design.dh, design.connection_points, _physical(physical))
+    return certified_clearance(mechanism, scale, body_model(mechanism, scale, dims))
 
 
 def explore_solutions(poses, samples=200, scale=1.0, clearance=False, physical=None):

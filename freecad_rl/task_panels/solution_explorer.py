@@ -14,9 +14,7 @@ import time
 
 from PySide import QtCore, QtGui
 
-from kinematics.bodies import link_dimensions
-from kinematics.clearance import body_model, clearance as certified_clearance
-from kinematics.solution_explorer import MAX_SAMPLES
+from kinematics.solution_explorer import MAX_SAMPLES, member_clearance
 from kinematics.solution_plot import solution_figure
 
 from .. import synthesis as rl_synthesis
@@ -436,11 +434,8 @@ class SolutionExplorerPanel(Panel):
             sheet = design_sheet(rl_synthesis.synthesis_motion(self.synthesis))
             physical = sheet_physical_parameters(sheet)
             joint_length = float(sheet.get("joint_length").Value)
-            scale = self.table.scale
-            design = member.mechanism.get_design(scale, joint_length)
-            dims = link_dimensions(design.dh, design.connection_points, physical)
-            result = certified_clearance(member.mechanism, scale,
-                                         body_model(member.mechanism, scale, dims))
+            result = member_clearance(member.mechanism, self.table.scale, physical,
+                                      joint_length)
         except Exception as exc:  # noqa: BLE001 - the status and a message box say why
             set_status(self.selection_status, f"No clearance: {error_text(exc)}", False)
             self._error(exc)
