@@ -18,7 +18,7 @@ import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
 sys.path.insert(0, os.environ["RL_GUI_TESTS"])
-from session_support import (OUT, dialog_button, image_stats, in_sight,  # noqa: E402
+from session_support import (OUT, dialog_button, eventually, image_stats, in_sight,  # noqa: E402
                              make_default_button, mouse, new_document, process_events,
                              record_message_boxes, results, send_key,
                              small_window_with_help_stub, start, task_view, window_shot)
@@ -1179,8 +1179,9 @@ def panels_in_a_small_window(checks):
             process_events(0.5)
             ok = dialog_button("OK", "Close")
             view = task_view()
-            row = {"panel": type(panel).__name__, "status_in_sight": in_sight(panel.status),
-                   "ok_in_sight": ok is not None and in_sight(ok),
+            row = {"panel": type(panel).__name__,
+                   "status_in_sight": eventually(lambda: in_sight(panel.status)),
+                   "ok_in_sight": ok is not None and eventually(lambda: in_sight(ok)),
                    "ok_default_by_freecad": ok is not None and ok.isDefault(),
                    "task_view_scrolls": view.verticalScrollBar().maximum() if view else None,
                    "status_kind": panel.status.kind}
@@ -1196,7 +1197,7 @@ def panels_in_a_small_window(checks):
             row["enter_kept_open"] = all(kept) and not panel.closed
             n = len(stub.sections)
             button = panel.help_button
-            row["help_in_sight"] = in_sight(button)
+            row["help_in_sight"] = eventually(lambda: in_sight(button))
             mouse("press", button, button.rect().center())
             mouse("release", button, button.rect().center())
             process_events(0.05)

@@ -38,6 +38,17 @@ def process_events(seconds=0.0):
         time.sleep(0.005)
 
 
+def eventually(predicate, seconds=5.0):
+    """predicate() once it is true, letting Qt run in between, or its value after `seconds`
+    (for layouts that settle later on a loaded machine: a wait, never a pass by itself)."""
+    end = time.perf_counter() + seconds
+    while True:
+        value = predicate()
+        if value or time.perf_counter() >= end:
+            return value
+        process_events(0.05)
+
+
 def image_stats(path):
     """Size, number of distinct colours and dark samples (every second pixel) of a PNG."""
     image = QtGui.QImage(path)

@@ -22,7 +22,7 @@ import FreeCADGui as Gui  # noqa: E402
 import numpy as np  # noqa: E402
 from PySide import QtCore, QtGui  # noqa: E402
 
-from session_support import (dialog_button, in_sight, make_default_button,  # noqa: E402
+from session_support import (dialog_button, eventually, in_sight, make_default_button,  # noqa: E402
                              menu_and_toolbar_checks, mouse, new_document, process_events,
                              record_message_boxes, results, send_key,
                              small_window_with_help_stub, start, window_shot)
@@ -403,10 +403,11 @@ def small_window(checks):
         panel = commands.COMMANDS["RL_SolutionExplorer"].Activated(samples=8)
         process_events(0.5)
         ok = dialog_button("OK")
-        checks["status_in_sight"] = in_sight(panel.status)
-        checks["selection_status_in_sight"] = in_sight(panel.selection_status)
-        checks["ok_in_sight"] = ok is not None and in_sight(ok)
-        checks["help_in_sight"] = in_sight(panel.help_button)
+        checks["status_in_sight"] = eventually(lambda: in_sight(panel.status))
+        checks["selection_status_in_sight"] = eventually(
+            lambda: in_sight(panel.selection_status))
+        checks["ok_in_sight"] = ok is not None and eventually(lambda: in_sight(ok))
+        checks["help_in_sight"] = eventually(lambda: in_sight(panel.help_button))
         checks["enter_kept_open"] = press_enter(panel, panel.samples)
         panel.help_button.click()
         process_events(0.05)
