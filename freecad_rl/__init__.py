@@ -19,7 +19,7 @@ from .motion_study_doc import document_motion_table, export_motion_csv, plot_mot
 from .printing import prepare_print
 from .synthesis import explore_solutions, make_pose, make_synthesis
 from .tool_path_geometry import make_pose_frames, make_tool_path_curve
-from .workflow import (collision_report, make_mechanism_from_polynomials,
+from .workflow import (collision_report, make_mechanism_from_polynomials, mechanism_from_sheet,
                        make_mechanism_from_poses, physical_mechanism, poses_from_placements,
                        set_angle, set_connection_point_mm, store_physical_model)
 
@@ -34,4 +34,4 @@ __all__ = ["make_mechanism", "make_line_model", "mechanism_of", "mechanism_parts
            "export_parts_list", "upgrade_document", "motions", "motion_of", "find_motion",
            "current_mechanism", "plot_motion", "export_motion_csv", "document_motion_table",
            "make_tool_path_curve", "make_pose_frames", "export_animation", "make_pose",
-           "make_synthesis", "explore_solutions"]
+           "make_synthesis", "explore_solutions", "mechanism_from_sheet"]

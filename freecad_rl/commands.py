@@ -129,7 +129,7 @@ class NewFromPolynomialCommand(_PanelCommand):
 
 
 class NewFromPosesCommand(_PanelCommand):
-    """3 or 4 poses -> interpolated motion (previewed) -> mechanism."""
+    """2, 3 or 4 poses -> interpolated motion (previewed) -> mechanism."""
 
     PANEL = task_panels.PosesPanel
     NAME = "New mechanism from poses"
@@ -137,7 +137,7 @@ class NewFromPosesCommand(_PanelCommand):
     def GetResources(self):
         return {"Pixmap": resources.icon_path("NewFromPoses.svg"),
                 "MenuText": "New mechanism from pos&es...",
-                "ToolTip": "Interpolate 3 poses (Bennett) or 4 poses (6R), typed as Study "
+                "ToolTip": "Interpolate 2 or 3 poses (Bennett) or 4 poses (6R), typed as Study "
                            "parameters or taken from the selected objects' Placements; "
                            "preview the tool path, pick a solution, build the mechanism"}
 

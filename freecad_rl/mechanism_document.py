@@ -32,7 +32,7 @@ import numpy as np
 import FreeCAD as App
 import Part
 
-from kinematics import RationalMechanism
+from kinematics import DualQuaternion, RationalMechanism
 from kinematics.mechanism import check_document
 from kinematics.bodies import (JOINT_STYLES, MAX_LENGTH, PHYSICAL_DEFAULTS, LinkDimensions,
                               LinkLayout, PhysicalParameters, link_dimensions)
@@ -51,7 +51,7 @@ __all__ = ["make_mechanism", "printable_scale", "mechanism_parts", "joint_pins",
            "invalid_objects", "current_mechanism", "check_bound_cells", "upgrade_document",
            "proxy_type", "LINK_TYPE", "PIN_TYPE", "MOTION_TYPE", "PHYSICAL_DEFAULTS",
            "BED_DEFAULTS", "pose_placement", "MIN_SIZE_MM", "MAX_SIZE_MM", "automatic_scale",
-           "home_extent", "hide_origin", "apply_design", "tool_frame_shape"]
+           "home_extent", "hide_origin", "apply_design", "tool_frame_shape", "tool_offset"]
 
 LINK_TYPE = "RationalLinkages::Link"
 PIN_TYPE = "RationalLinkages::Pin"
@@ -523,8 +523,19 @@ def tool_frame_shape(length):
     return Part.Compound(edges)
 
 
+def tool_offset(placement, scale):
+    """A tool-frame offset for RationalMechanism.set_tool from a FreeCAD Placement relative
+    to the tool link (mm; translation divided by `scale`, mm per unit)."""
+    w = placement.Rotation.Q[3]
+    x, y, z = placement.Rotation.Q[:3]
+    base = placement.Base
+    return DualQuaternion.from_rotation_translation(
+        (w, x, y, z), np.array([base.x, base.y, base.z]) / float(scale))
+
+
 def make_mechanism(mechanism, doc=None, scale=None, joint_length=PREFERENCE,
-                   collision_free=False, margin=PREFERENCE, progress=None, cells=None):
+                   collision_free=False, margin=PREFERENCE, progress=None, cells=None,
+                   tool=None):
     """Build the parametric mechanism document (see module docstring); one undo step.
 
     Defaults (PREFERENCE) come from the Rational Linkages preferences (preferences.defaults:
@@ -546,6 +557,9 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=PREFERENCE,
     ValueError for a scale that is not finite and positive or that makes the linkage
     smaller than MIN_SIZE_MM or larger than MAX_SIZE_MM (check_scale).  On any error the
     document is left as it was (undo on or off).
+    `tool`: the tool frame (None: the mechanism's own, by default C(t) itself):
+    "curve", "common_normal_middle" (RationalMechanism.set_tool) or an App.Placement
+    relative to the tool link (mm); the tool path, ToolFrame and exports follow it.
     Returns the Motion driver; its Links, the Design sheet and the Assembly are in the doc.
     """
     if not isinstance(mechanism, RationalMechanism):
@@ -563,6 +577,12 @@ def make_mechanism(mechanism, doc=None, scale=None, joint_length=PREFERENCE,
     automatic = scale is None
     if not automatic:
         check_scale(mechanism, scale)
+    if tool is not None:
+        if isinstance(tool, App.Placement) and automatic:
+            raise ValueError("a tool frame given as a Placement (mm) needs scale=")
+        mechanism = RationalMechanism.from_dict(mechanism.to_dict())  # the caller's stays
+        mechanism.set_tool(tool_offset(tool, scale) if isinstance(tool, App.Placement)
+                           else tool)
     bed = _bed_size(cells)
     if automatic:
         scale = automatic_scale(mechanism, joint_length, cells)

@@ -476,8 +476,9 @@ def explore_solutions(poses, samples=200, unit=None, clearance=False):
     """The solution explorer of 4 poses (Pose objects, Placements or Matrices in mm, or a
     Synthesis feature: its poses at its mechanism's scale): `samples` members of both
     families of cubic motions sampled over lambda, with factorizability, size, driving
-    rotation and fairness per member (kinematics.solution_explorer.explore_solutions; sizes in mm at `unit` mm per
-    unit, default as make_synthesis).  Returns its SolutionTable."""
+    rotation and fairness per member (kinematics.solution_explorer.explore_solutions;
+    sizes in mm at `unit` mm per unit, default as make_synthesis).  Returns its
+    SolutionTable."""
     if proxy_type(poses) == SYNTHESIS_TYPE:
         unit = float(synthesis_motion(poses).Scale)
         poses = list(poses.Poses)

@@ -11,6 +11,7 @@ Every function that changes a document is one undo step (it joins a transaction 
 already open, e.g. one of a task panel).
 """
 
+import dataclasses
 import json
 import math
 import re
@@ -22,6 +23,7 @@ import FreeCAD as App
 
 from kinematics import (DualQuaternion, FactorizationProvider, MotionInterpolation,
                         RationalCurve, RationalMechanism)
+from kinematics.dh_table import mechanism_from_dh
 from kinematics.limits import MAX_DIGITS
 
 from .line_model import TYPE as LINE_MODEL_TYPE
@@ -38,7 +40,8 @@ __all__ = ["parse_number", "parse_coefficient_table", "polynomial_text", "Polyno
            "find_motion", "target_document", "physical_mechanism", "connection_points_mm",
            "set_connection_point_mm", "store_physical_model", "links_of_segment",
            "collision_report", "set_angle", "mechanism_source", "scale_for",
-           "suggested_scale", "document_section", "transaction"]
+           "suggested_scale", "document_section", "transaction", "sheet_dh",
+           "mechanism_from_sheet", "nearest_motion_pose", "go_to_pose"]
 
 STUDY_NAMES = tuple(f"p{i}" for i in range(8))
 _SPLIT = re.compile(r"[\s,;]+")
@@ -269,16 +272,17 @@ def poses_from_placements(placements, unit=None):
 
 def pose_families(poses):
     """The interpolation solutions of 4 poses: a list of CubicFamily (one or two); [] for
-    3 poses (one quadratic).  InterpolationError (a ValueError) with the reason."""
+    2 or 3 poses (one quadratic).  InterpolationError (a ValueError) with the reason."""
     if len(poses) == 4:
         return MotionInterpolation.interpolate(poses, all_solutions=True)
-    if len(poses) == 3:
+    if len(poses) in (2, 3):
         return []
-    raise ValueError(f"need 3 or 4 poses, got {len(poses)}")
+    raise ValueError(f"need 2, 3 or 4 poses, got {len(poses)}")
 
 
 def interpolate_poses(poses, family=0, lam=0):
-    """Motion polynomial through 3 poses (quadratic) or 4 poses (cubic of family `family`,
+    """Motion polynomial through 2 poses (the two-pose Bennett rule of
+    kinematics.interpolation), 3 poses (quadratic) or 4 poses (cubic of family `family`,
     member `lam`)."""
     if len(poses) == 4:
         families = pose_families(poses)
@@ -340,6 +344,47 @@ def connection_points_mm(doc, motion=None):
     n = len(motion.LinkNames)
     return np.array([[_quantity(sheet.get(f"cp{w}_{i}"), f"cp{w}_{i}") for w in (0, 1)]
                      for i in range(n)])
+
+
+def nearest_motion_pose(doc, placement, motion=None):
+    """Where the mechanism's tool frame reaches a FreeCAD Placement (mm, base frame), or
+    comes nearest to it: kinematics' NearestMotionPose (RationalMechanism.t_from_pose) with
+    the driving angle in radians, translation_distance and length in mm."""
+    motion, _, _ = mechanism_parts(doc, motion)
+    scale = float(motion.Scale)
+    (pose,), _ = poses_from_placements([placement], unit=scale)
+    found = motion.Proxy.mechanism(motion).t_from_pose(pose)
+    return dataclasses.replace(found, translation_distance=found.translation_distance * scale,
+                               length=found.length * scale)
+
+
+def go_to_pose(doc, placement, motion=None):
+    """Move the mechanism to the driving angle where its tool frame comes nearest to
+    `placement` (nearest_motion_pose); returns that NearestMotionPose."""
+    found = nearest_motion_pose(doc, placement, motion)
+    set_angle(doc, math.degrees(float(found.angle)), motion)
+    return found
+
+
+def sheet_dh(doc, motion=None):
+    """(N, 3) array of the Design sheet's d_i, a_i (mm) and alpha_i (radians), the
+    convention of kinematics.dh_table."""
+    motion, links, sheet = mechanism_parts(doc, motion)
+    if sheet is None:
+        raise ValueError(f"{motion.Label}: the mechanism has no Design spreadsheet")
+    return np.array([[_quantity(sheet.get(f"d_{i}"), f"d_{i}"),
+                      _quantity(sheet.get(f"a_{i}"), f"a_{i}"),
+                      math.radians(_quantity(sheet.get(f"alpha_{i}"), f"alpha_{i}"))]
+                     for i in range(len(motion.LinkNames))])
+
+
+def mechanism_from_sheet(doc, motion=None):
+    """The linkage of the Design sheet's DH cells (a_i, alpha_i, d_i; mm and degrees) at the
+    mechanism's scale: kinematics.dh_table.mechanism_from_dh, in the mechanism's units.
+    ValueError naming the condition the table violates (a table edited by hand may no
+    longer move)."""
+    motion, _, _ = mechanism_parts(doc, motion)
+    return mechanism_from_dh(sheet_dh(doc, motion), scale=float(motion.Scale))
 
 
 def physical_mechanism(doc, motion=None, check=False):

@@ -12,6 +12,10 @@ configuration t = inf is checked directly, near-real complex roots (a double roo
 rounding) are candidates too, and pairs whose condition vanishes identically (lines that
 always meet, or segments at rest relative to each other) are swept over the cycle in the
 angle of joint 0, with the colliding stretches reported by their boundaries.
+
+Options (collision_check): only_links=True restricts the pairs to two link segments,
+terminate_on_first=True stops at the first contact; the default checks every pair and
+reports every contact.
 """
 
 import math
@@ -30,10 +34,17 @@ __all__ = ["collision_check", "PARALLEL_MIN_PAIRS"]
 PARALLEL_MIN_PAIRS = 2000
 #: Distance (relative to the mechanism's size) below which two segments count as touching.
 CONTACT_RTOL = 1e-7
+#: A condition whose coefficients are all below this fraction of the largest coefficient of
+#: all pairs' conditions vanishes identically (its pair is swept).
+VANISHING_RTOL = 1e-12
 #: Imaginary part (relative) below which a root of the condition is a candidate.
 NEAR_REAL_RTOL = 1e-5
 #: Samples of joint 0's angle for pairs whose condition vanishes identically.
 SWEEP_SAMPLES = 2048
+#: terminate_on_first evaluates this many pairs first, and the rest only if none touch: a
+#: contact among the first pairs costs a fraction of the full check, and no contact at most
+#: one extra (small) evaluation.
+FIRST_CONTACT_BATCH = 16
 
 _CONJ = np.array([1, -1, -1, -1, 1, -1, -1, -1])
 _EPS_CONJ = np.array([1, 1, 1, 1, -1, -1, -1, -1])
@@ -118,16 +129,22 @@ def _segments_by_carrier(mechanism, connection_points):
     return segs
 
 
-def _real_candidates(conditions):
+def _condition_reference(conditions):
+    """The largest coefficient of all rows: the scale against which a row vanishes."""
+    return max(float(np.abs(conditions).max()), 1e-300)
+
+
+def _real_candidates(conditions, reference=None):
     """Per row: real (and near-real) roots of the polynomial (highest degree first), as a list
-    of lists, or None where the polynomial vanishes identically.  Rows of equal degree share
-    one batched eigenvalue computation of their companion matrices."""
+    of lists, or None where the polynomial vanishes identically (its coefficients are at most
+    VANISHING_RTOL x `reference`, by default _condition_reference of these rows).  Rows of
+    equal degree share one batched eigenvalue computation of their companion matrices."""
     scale = np.abs(conditions).max(axis=1)
-    overall = max(float(scale.max()), 1e-300)
+    overall = _condition_reference(conditions) if reference is None else reference
     out = [None] * len(conditions)
     by_degree = {}
     for p, row in enumerate(conditions):
-        if scale[p] <= 1e-12 * overall:
+        if scale[p] <= VANISHING_RTOL * overall:
             continue
         nz = np.flatnonzero(np.abs(row) > 1e-13 * scale[p])
         trimmed = row[nz[0]:]
@@ -164,62 +181,43 @@ def _polyval_rows(rows, x):
     return value
 
 
-def collision_check(mechanism, connection_points, parallel=False, records=False):
+def collision_check(mechanism, connection_points, parallel=False, records=False,
+                    only_links=False, terminate_on_first=False):
     """Sorted curve parameters t at which the physical model self-intersects.
+
+    By default every pair of non-adjacent segments (joint and link segments) is checked and
+    every contact is reported: the result is complete, and [] certifies the model
+    collision-free.  Two options trade that for speed (both as in rational-linkages):
+
+    * only_links=True checks only pairs of two link segments and leaves out every pair with
+      a joint segment: a quick check while designing, when the joints are short.  Its result
+      is the part of the default result that link-link pairs give (whether a condition
+      vanishes identically is judged relative to the link-link pairs' conditions only, which
+      decides differently only for a condition within a factor VANISHING_RTOL of zero); []
+      certifies only that no two links meet (a link may still hit a joint).  Unlike the
+      reference, links that share a joint are still checked: here joints have a length.
+    * terminate_on_first=True returns as soon as one contact is found: at most one t (one
+      record), one of the default result's, for a search that only needs to reject a
+      colliding design.  Pairs are visited in segment order (joint 0, link 0, joint 1, ...),
+      except that those whose Eq. 3 condition (nearly) vanishes identically come last; of
+      the first colliding pair the contact of smallest t is reported (t = inf, the home
+      configuration, last).  [] is still a certificate: then every pair was checked.
 
     With records=True, a list of dicts instead: t, angle (joint 0, radians), the two
     segments (kind, index), the contact point (base frame) and, for stretches of permanent
     contact found by the sweep, "interval": (t_start, t_end).
     """
     segs = _segments_by_carrier(mechanism, connection_points)
-    axes = mechanism.joint_axes()
-    n_seg = len(segs)
-    pairs = [(i, j) for i in range(n_seg) for j in range(i + 1, n_seg)
-             if (j - i) % n_seg not in (1, n_seg - 1)]
-    lines = np.array([axes[index] if kind == "joint" else _line(p, q, axes, link)
-                      for kind, index, link, p, q in segs])
-    link_pairs = [(segs[i][2], segs[j][2]) for i, j in pairs]
-    distinct = sorted(set(link_pairs))
-    motions = _relative_motions(_joint_factors(mechanism), distinct, mechanism.num_joints // 2)
-    motion_of = {lp: k for k, lp in enumerate(distinct)}
-    index = np.array([motion_of[lp] for lp in link_pairs])
-    ia = np.array([i for i, _ in pairs])
-    ib = np.array([j for _, j in pairs])
-    if parallel and len(pairs) >= PARALLEL_MIN_PAIRS:
-        chunks = np.array_split(np.arange(len(pairs)), 2 * (os.cpu_count() or 1))
-        with ProcessPoolExecutor() as pool:
-            parts = pool.map(_conditions_chunk, [(lines[ia[c]], motions[index[c]],
-                                                  lines[ib[c]]) for c in chunks])
-            conditions = np.concatenate(list(parts))
+    pairs = _segment_pairs(segs, only_links)
+    geometry = _pair_geometry(mechanism, segs, pairs)
+    tol = CONTACT_RTOL * _size(segs)
+    if terminate_on_first:
+        found = _first_contact(mechanism, segs, pairs, geometry, parallel, tol)
     else:
-        conditions = _conditions(lines[ia], motions[index], lines[ib])
-    candidates = _real_candidates(conditions)
-
-    size = _size(segs)
-    tol = CONTACT_RTOL * size
-    found = []
-    # every candidate (and home) of every pair: link poses in one vectorised evaluation
-    flat_pair, flat_t, sweep_pairs = [], [], []
-    for k, ((i, j), cand) in enumerate(zip(pairs, candidates)):
-        if cand is None:
-            sweep_pairs.append((i, j))
-            continue
-        for t in [math.inf] + cand:
-            flat_pair.append(k)
-            flat_t.append(t)
-    if flat_t:
-        ts = np.array(flat_t)
-        ends = _moved_segments(mechanism, segs, ts)  # (n_seg, 2, T, 3)
-        rows = np.arange(len(ts))
-        fp = np.array(flat_pair)
-        d, _, _, cp, cq = segment_distance(ends[ia[fp], 0, rows], ends[ia[fp], 1, rows],
-                                           ends[ib[fp], 0, rows], ends[ib[fp], 1, rows])
-        for m in np.flatnonzero(d <= tol):
-            i, j = pairs[fp[m]]
-            found.append({"t": float(ts[m]), "segments": (segs[i][:2], segs[j][:2]),
-                          "point": (cp[m] + cq[m]) / 2})
-    for i, j in sweep_pairs:
-        found.extend(_sweep(mechanism, segs, i, j, tol))
+        candidates = _real_candidates(_pair_conditions(geometry, slice(None), parallel))
+        found, swept = _contacts_at_candidates(mechanism, segs, pairs, candidates, tol)
+        for i, j in swept:
+            found.extend(_sweep(mechanism, segs, i, j, tol))
     # one record per contact (a root found twice, e.g. a polished double root, is one contact)
     found.sort(key=lambda r: (r["segments"], r["t"]))
     unique = []
@@ -238,6 +236,139 @@ def collision_check(mechanism, connection_points, parallel=False, records=False)
         if not ts or not _same_t(ts[-1], rec["t"]):
             ts.append(rec["t"])
     return ts
+
+
+def _segment_pairs(segs, only_links):
+    """(i, j), i < j, of the segments to check: every non-adjacent pair, or only pairs of two
+    link segments."""
+    n_seg = len(segs)
+    pairs = [(i, j) for i in range(n_seg) for j in range(i + 1, n_seg)
+             if (j - i) % n_seg not in (1, n_seg - 1)]
+    if only_links:
+        pairs = [(i, j) for i, j in pairs if segs[i][0] == segs[j][0] == "link"]
+    return pairs
+
+
+def _pair_geometry(mechanism, segs, pairs):
+    """What Eq. 3 of each pair is made of: (lines A (P, 6), relative motions R(t) (P, 8,
+    d + 1), lines B (P, 6)), d = num_joints / 2."""
+    axes = mechanism.joint_axes()
+    lines = np.array([axes[index] if kind == "joint" else _line(p, q, axes, link)
+                      for kind, index, link, p, q in segs])
+    link_pairs = [(segs[i][2], segs[j][2]) for i, j in pairs]
+    distinct = sorted(set(link_pairs))
+    motions = _relative_motions(_joint_factors(mechanism), distinct, mechanism.num_joints // 2)
+    motion_of = {lp: k for k, lp in enumerate(distinct)}
+    index = np.array([motion_of[lp] for lp in link_pairs])
+    ia = np.array([i for i, _ in pairs])
+    ib = np.array([j for _, j in pairs])
+    return lines[ia], motions[index], lines[ib]
+
+
+def _pair_conditions(geometry, rows, parallel):
+    """(P, 2 d + 1) coefficients of Eq. 3 for the pairs `rows` (a slice) of `geometry`."""
+    lines_a, motions, lines_b = (g[rows] for g in geometry)
+    if parallel and len(lines_a) >= PARALLEL_MIN_PAIRS:
+        chunks = np.array_split(np.arange(len(lines_a)), 2 * (os.cpu_count() or 1))
+        with ProcessPoolExecutor() as pool:
+            parts = pool.map(_conditions_chunk, [(lines_a[c], motions[c], lines_b[c])
+                                                 for c in chunks])
+            return np.concatenate(list(parts))
+    return _conditions(lines_a, motions, lines_b)
+
+
+def _condition_bound(geometry):
+    """An upper bound of every coefficient of every pair's Eq. 3 condition:
+    |g_A . gbar_B + gbar_A . g_B| <= |l_A| |l_B(t)_k| and |p q| <= sqrt(2) |p| |q| for dual
+    quaternions (8-norms), so each coefficient is at most 2 |l_A| |l_B| (sum_i |R_i|)^2;
+    1e-9 more for rounding."""
+    lines_a, motions, lines_b = geometry
+    size = (np.linalg.norm(lines_a, axis=1) * np.linalg.norm(lines_b, axis=1)
+            * np.linalg.norm(motions, axis=1).sum(axis=1) ** 2)
+    return 2 * (1 + 1e-9) * float(size.max())
+
+
+def _contacts_at_candidates(mechanism, segs, pairs, candidates, tol):
+    """Contacts of the pairs at their candidates (home first, then the roots in increasing
+    t), all in one vectorised evaluation of just the two segments of each pair at each of
+    its candidates: (records in pair order, pairs left to the sweep)."""
+    flat_pair, flat_t, swept = [], [], []
+    for k, ((i, j), cand) in enumerate(zip(pairs, candidates)):
+        if cand is None:
+            swept.append((i, j))
+            continue
+        for t in [math.inf] + sorted(cand):
+            flat_pair.append(k)
+            flat_t.append(t)
+    found = []
+    if not flat_t:
+        return found, swept
+    ts = np.array(flat_t)
+    poses = np.stack(mechanism._link_pose_arrays(ts))  # (N, T, 8)
+    ends_a = _ends_at(segs, poses, [pairs[k][0] for k in flat_pair])
+    ends_b = _ends_at(segs, poses, [pairs[k][1] for k in flat_pair])
+    d, _, _, cp, cq = segment_distance(ends_a[:, 0], ends_a[:, 1], ends_b[:, 0], ends_b[:, 1])
+    for m in np.flatnonzero(d <= tol):
+        i, j = pairs[flat_pair[m]]
+        found.append({"t": float(ts[m]), "segments": (segs[i][:2], segs[j][:2]),
+                      "point": (cp[m] + cq[m]) / 2})
+    return found, swept
+
+
+def _ends_at(segs, poses, which):
+    """(T, 2, 3): the end points in the base frame of segment which[r] moved by its link's
+    pose poses[link, r] (poses of shape (N, T, 8))."""
+    links = np.array([segs[k][2] for k in which])
+    pose = DualQuaternion._wrap(poses[links, np.arange(len(which))][:, None, :])
+    return pose.act_on_point(np.array([[segs[k][3], segs[k][4]] for k in which]))
+
+
+def _first_contact(mechanism, segs, pairs, geometry, parallel, tol):
+    """[the first contact] in the order of collision_check(terminate_on_first=True), or [].
+
+    Eq. 3, its roots and the contacts are computed for the first FIRST_CONTACT_BATCH pairs,
+    then (if none touch) for the rest.  Whether a condition vanishes identically is decided
+    as in the full check, relative to the largest coefficient of all pairs, which is only
+    known at the end: a pair is surely not swept when its condition exceeds that test for
+    _condition_bound, surely swept when it passes it for the largest coefficient seen so far,
+    and left to the end otherwise."""
+    bound = _condition_bound(geometry)
+    largest = 0.0
+    unsure, unsure_conditions, swept = [], [], []
+    for batch in (slice(0, FIRST_CONTACT_BATCH), slice(FIRST_CONTACT_BATCH, len(pairs))):
+        if batch.start >= len(pairs):
+            break
+        conditions = _pair_conditions(geometry, batch, parallel)
+        largest = max(largest, _condition_reference(conditions))
+        candidates = _real_candidates(conditions, bound)
+        found, _ = _contacts_at_candidates(mechanism, segs, pairs[batch], candidates, tol)
+        if found:
+            return _earliest(found)
+        for pair, row, cand in zip(pairs[batch], conditions, candidates):
+            if cand is not None:
+                continue
+            if np.abs(row).max() <= VANISHING_RTOL * largest:
+                swept.append(pair)
+            else:
+                unsure.append(pair)
+                unsure_conditions.append(row)
+    if unsure:  # every condition is known now: the full check's own test
+        candidates = _real_candidates(np.array(unsure_conditions), largest)
+        found, left = _contacts_at_candidates(mechanism, segs, unsure, candidates, tol)
+        if found:
+            return _earliest(found)
+        swept.extend(left)
+    for i, j in sorted(swept):
+        found = _sweep(mechanism, segs, i, j, tol)
+        if found:
+            return _earliest(found)
+    return []
+
+
+def _earliest(found):
+    """[the contact of smallest t (inf last) of the pair of found[0]]."""
+    first = [r for r in found if r["segments"] == found[0]["segments"]]
+    return [min(first, key=lambda r: r["t"])]
 
 
 def _conditions_chunk(args):

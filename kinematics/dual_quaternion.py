@@ -15,17 +15,45 @@ A DualQuaternion holds an array of shape (..., 8): one pose, or a batch of poses
 example one per curve parameter) that every operation treats elementwise.  The array may be
 float or an object array of exact numbers (int, fractions.Fraction); the arithmetic uses
 only +, - and * (and / for the inverse), so exact input stays exact.
+
+Near-valid input (poses typed with a few digits, matrices from other programs) is refused
+unless it is corrected explicitly: DualQuaternion.project_to_study_quadric() and
+DualQuaternion.from_matrix(m, orthonormalize=True) return the corrected pose together with
+the size of the correction, and refuse corrections above MAX_CORRECTION (a limit the caller
+may raise or lift), since those are no rounding errors.
 """
 
 from fractions import Fraction
 from numbers import Number
+from typing import NamedTuple
 
 import numpy as np
 
 from .limits import float_array
 
 __all__ = ["DualQuaternion", "quaternion_multiply", "dual_quaternion_multiply", "to_exact", "contains_exact",
-           "rotation_matrix_to_quaternion", "as_study_array"]
+           "rotation_matrix_to_quaternion", "nearest_rotation", "as_study_array",
+           "StudyCorrection", "MAX_CORRECTION"]
+
+#: Default limit of the corrections of near-valid input: the relative correction of
+#: DualQuaternion.project_to_study_quadric and the Frobenius-norm correction of
+#: DualQuaternion.from_matrix(orthonormalize=True).  Rounding the Study parameters to 6 or
+#: more significant digits, or a rotation matrix to 6 or more decimals, stays below it (see
+#: DualQuaternion.study_residual and nearest_rotation); a larger correction is no rounding.
+MAX_CORRECTION = 1e-5
+
+
+class StudyCorrection(NamedTuple):
+    """Size of the correction made by DualQuaternion.project_to_study_quadric.
+
+    absolute: Euclidean norm of the change of the eight Study parameters, with the primal part
+    scaled to unit norm (units of the dual part, i.e. half the length unit);
+    relative: the change divided by the norm of the Study parameters, |dp| / |p| (scale free,
+    equal to DualQuaternion.study_residual() of the input).  Floats, or arrays of the batch
+    shape.
+    """
+    absolute: float
+    relative: float
 
 
 def quaternion_multiply(p, q):
@@ -127,9 +155,12 @@ def rotation_matrix_to_quaternion(rotation):
     if m.shape != (3, 3):
         raise ValueError(f"a rotation matrix is 3x3, got shape {m.shape}")
     if np.abs(m).max() > 1 + 1e-6:
-        raise ValueError("matrix is not a rotation (an entry is larger than 1)")
+        raise ValueError(f"matrix is not a rotation (an entry is {np.abs(m).max():.6g}, "
+                         "larger than 1)")
     if not np.allclose(m @ m.T, np.eye(3), atol=1e-9) or np.linalg.det(m) < 0:
-        raise ValueError("matrix is not a rotation (orthogonal with determinant +1)")
+        raise ValueError("matrix is not a rotation (orthogonal with determinant +1): "
+                         f"max |R R^T - I| = {np.abs(m @ m.T - np.eye(3)).max():.3g}, "
+                         f"det R = {np.linalg.det(m):.6g}")
     trace = np.trace(m)
     # Shepperd's method: pivot on the largest of the four squared components.
     candidates = [trace, m[0, 0], m[1, 1], m[2, 2]]
@@ -148,6 +179,27 @@ def rotation_matrix_to_quaternion(rotation):
         q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, s / 4]
     q = np.array(q)
     return -q if q[0] < 0 else q
+
+
+def nearest_rotation(matrix):
+    """(R, correction): the rotation R nearest to a 3x3 matrix M in the Frobenius norm, and
+    correction = |R - M|_F.
+
+    R = U diag(1, 1, det(U V^T)) V^T from the singular value decomposition M = U S V^T (the
+    nearest orthogonal matrix U V^T, with the determinant forced to +1).  An M that is exactly
+    orthonormal in floats with det M > 0 is returned as it is, with correction 0.0.  Rounding
+    each entry of a rotation to k decimals moves it by at most 1.5 x 10^-k in the Frobenius
+    norm, and the correction is at most that far.  R is unique unless M is far from every
+    rotation (for example a reflection).
+    """
+    m = _float_array(matrix, "a rotation matrix")
+    if m.shape != (3, 3):
+        raise ValueError(f"a rotation matrix is 3x3, got shape {m.shape}")
+    if np.array_equal(m @ m.T, np.eye(3)) and np.linalg.det(m) > 0:
+        return m.copy(), 0.0
+    u, _, vt = np.linalg.svd(m)
+    rotation = u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
+    return rotation, float(np.linalg.norm(rotation - m))
 
 
 class DualQuaternion:
@@ -212,14 +264,34 @@ class DualQuaternion:
         return cls._wrap(np.concatenate([r, b]))
 
     @classmethod
-    def from_matrix(cls, matrix):
-        """The pose of a 4x4 homogeneous matrix [[R, v], [0, 0, 0, 1]]."""
+    def from_matrix(cls, matrix, orthonormalize=False, max_correction=MAX_CORRECTION):
+        """The pose of a 4x4 homogeneous matrix [[R, v], [0, 0, 0, 1]].
+
+        By default R must be a rotation (orthonormal to 1e-9, determinant +1), or ValueError.
+        With orthonormalize=True, R is replaced by nearest_rotation(R) and the result is the
+        tuple (pose, correction), correction = |R_nearest - R| in the Frobenius norm (0.0 for
+        an R that is exactly orthonormal in floats, which is kept as it is); ValueError naming
+        it when it exceeds max_correction (default MAX_CORRECTION; None: no limit).
+        """
         m = _float_array(matrix, "a homogeneous matrix")
         if m.shape != (4, 4):
             raise ValueError(f"a homogeneous matrix is 4x4, got shape {m.shape}")
         if not np.allclose(m[3], [0, 0, 0, 1], atol=1e-12):
             raise ValueError("last row of a homogeneous matrix must be (0, 0, 0, 1)")
-        return cls.from_rotation_translation(m[:3, :3], m[:3, 3])
+        if not orthonormalize:
+            try:
+                return cls.from_rotation_translation(m[:3, :3], m[:3, 3])
+            except ValueError as exc:
+                raise ValueError(f"{exc}; DualQuaternion.from_matrix(m, orthonormalize=True) "
+                                 "replaces it by the nearest rotation and reports the "
+                                 "correction") from None
+        rotation, correction = nearest_rotation(m[:3, :3])
+        if max_correction is not None and not correction <= max_correction:
+            raise ValueError(f"the rotation part is {correction:.3g} (Frobenius norm) from the "
+                             f"nearest rotation, more than max_correction = "
+                             f"{max_correction:g}: more than rounding; check the matrix, or "
+                             "pass a larger max_correction (None: no limit)")
+        return cls.from_rotation_translation(rotation, m[:3, 3]), correction
 
     # --- data ----------------------------------------------------------------------------
     def array(self):
@@ -342,16 +414,78 @@ class DualQuaternion:
         """The value a.b = p0 p4 + p1 p5 + p2 p6 + p3 p7 (zero on the Study quadric)."""
         return (self.primal * self.dual).sum(axis=-1)
 
+    def _study_scale(self):
+        """|a| |p| in floats (hypot: no underflow to a zero scale for tiny but valid parts)."""
+        primal = np.hypot.reduce(np.asarray(self.primal, dtype=float), axis=-1)
+        return primal * np.hypot(primal, np.hypot.reduce(np.asarray(self.dual, dtype=float),
+                                                         axis=-1))
+
     def is_on_study_quadric(self, rtol=1e-10):
         """True if a.b vanishes (exactly for exact input, relative to |a| |p| otherwise:
         the rounding of a dual part that should be zero is no violation)."""
         value = self.study_condition()
         if self.is_exact:
             return bool(np.all(value == 0))
-        # hypot: no underflow to a zero scale for tiny (but valid) parts
-        primal = np.hypot.reduce(self.primal, axis=-1)
-        scale = primal * np.hypot(primal, np.hypot.reduce(self.dual, axis=-1))
-        return bool(np.all(np.abs(value) <= rtol * np.maximum(scale, 1e-300)))
+        return bool(np.all(np.abs(value) <= rtol * np.maximum(self._study_scale(), 1e-300)))
+
+    def study_residual(self):
+        """Relative distance from the Study quadric, |a.b| / (|a| |p|) (a float, or an array of
+        the batch shape): what is_on_study_quadric compares with rtol, and the relative
+        correction of project_to_study_quadric.  0.0 on the quadric (exactly, for exact input)
+        and for a zero primal part.  Rounding the Study parameters of a rigid motion to k
+        significant digits changes each by a relative 5 x 10^-k at most, hence a.b by at most
+        about 10^(1-k) |a| |b|: a residual below 10^(1-k) |b| / |p| < 10^(1-k) (1e-9 for 10
+        digits, 1e-5 for 6)."""
+        value = np.abs(np.asarray(self.study_condition(), dtype=float))
+        residual = np.where(value == 0, 0.0,
+                            value / np.maximum(self._study_scale(), 1e-300))
+        return float(residual) if residual.ndim == 0 else residual
+
+    def project_to_study_quadric(self, max_correction=MAX_CORRECTION):
+        """(projected, correction): the nearest point of the Study quadric with the same
+        primal part, and a StudyCorrection.
+
+        projected = a + eps (b - (a.b / a.a) a): the component of the dual part along the
+        primal part is removed.  Metric: the Euclidean norm of the eight Study parameters
+        with the primal part held fixed.  In the space of dual parts the quadric is the
+        hyperplane a.b = 0, and this is the orthogonal projection onto it, so no point of the
+        quadric with primal part a is nearer.  It keeps the rotation (a) and the translation
+        (the vector part of -2 b a* / |a|^2, since (a.b) a a* is real): the rigid motion of
+        rotation_matrix() and translation() is unchanged.  (The nearest point of the quadric
+        in all of R^8 is nearer by the factor |a| / |p| only, and moves the primal part, by
+        a length-unit dependent rotation.)
+
+        Exact input gives an exact result; input on the quadric (a.b == 0) is returned
+        unchanged, with correction 0.  Raises ValueError for a zero primal part, and, naming
+        the residual, when the relative correction (study_residual) exceeds max_correction
+        (default MAX_CORRECTION = 1e-5, which rounding to 6 significant digits stays below;
+        None: no limit).  A batch is projected elementwise.
+        """
+        a, b = self.primal, self.dual
+        zero = np.all(a == 0, axis=-1)
+        if np.any(zero):
+            where = "" if self._p.ndim == 1 else f" (batch element {_first_index(zero)})"
+            raise ValueError(f"a dual quaternion with zero primal part{where} is no rigid "
+                             "motion: there is no nearest pose on the Study quadric")
+        relative = self.study_residual()
+        if max_correction is not None and not np.all(relative <= max_correction):
+            worst = np.max(relative)
+            where = ("" if self._p.ndim == 1
+                     else f" (batch element {_first_index(relative == worst)})")
+            raise ValueError(f"the pose{where} is off the Study quadric by the relative "
+                             f"residual {worst:.3g} (|p0p4 + p1p5 + p2p6 + p3p7| / "
+                             f"(|primal| |p|)), more than max_correction = {max_correction:g}: "
+                             "more than rounding; check the pose, or pass a larger "
+                             "max_correction (None: no limit)")
+        condition = np.asarray(self.study_condition())
+        factor = np.asarray(condition / (a * a).sum(axis=-1))
+        dual = np.where((condition == 0)[..., None], b, b - factor[..., None] * a)
+        projected = self._wrap(np.concatenate([a, dual], axis=-1))
+        primal_norm2 = np.asarray((a * a).sum(axis=-1), dtype=float)
+        absolute = np.abs(np.asarray(condition, dtype=float)) / primal_norm2
+        if absolute.ndim == 0:
+            absolute = float(absolute)
+        return projected, StudyCorrection(absolute, relative)
 
     def is_rigid_motion(self, rtol=1e-10):
         """On the Study quadric and with a non-zero primal part."""
@@ -423,10 +557,19 @@ class DualQuaternion:
     def matrix(self):
         """4x4 homogeneous matrix [[R, v], [0, 0, 0, 1]] (or a batch (..., 4, 4))."""
         if not self.is_rigid_motion(rtol=1e-8):
+            residual = float(np.max(self.study_residual()))
+            hint = (f" (off by the relative residual {residual:.3g}: project_to_study_quadric() "
+                    "removes a small one)" if residual > 0 else "")
             raise ValueError("only a rigid motion (on the Study quadric, primal part non-zero) "
-                             "has a homogeneous matrix")
+                             f"has a homogeneous matrix{hint}")
         m = np.zeros(self.shape + (4, 4))
         m[..., :3, :3] = self.rotation_matrix()
         m[..., :3, 3] = self.translation()
         m[..., 3, 3] = 1.0
         return m
+
+
+def _first_index(mask):
+    """The index (a tuple for more than one batch axis, else an int) of the first True."""
+    index = tuple(int(i) for i in np.argwhere(mask)[0])
+    return index[0] if len(index) == 1 else index

@@ -1,6 +1,32 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Rational motions through given poses or points.
 
+* 2 poses -> quadratic (Bennett) motion by a fixed rule, or the 3-pose quadratic through an
+  explicit third pose.  The rule, in the frame of pose 0: q = p0^-1 p1 = a + eps b (its sign
+  taken so that the first entry of a larger than 1e-9 max |a_i| is positive) is a screw of
+  angle phi in (0, pi] and translation d != 0 along its axis s (direction u).  Two rotations
+  about axes at distance a compose to a screw of translation at most 2 a, so every Bennett
+  motion through both poses has a pair of opposite links (those whose two joints take pose 0
+  to pose 1) of length a >= |d| / 2, with equality exactly when both of those joints are at a
+  half-turn at pose 1: their axes then meet s at right angles, |d| / 2 apart, with twist
+  alpha = phi / 2.  The rule takes a = |d| / 2 and the branch in which the other link pair is
+  shorter (b < a), so its longest link, |d| / 2, is the least of all Bennett motions through
+  the two poses.  One shape parameter is left: the ratio rho = omega_2 / omega_1 of the speeds
+  of the two half-turn joints, with tan(beta / 2) = tan(alpha / 2) (rho - 1) / (rho + 1) for
+  the twist beta of the other pair (b = a sin(beta) / sin(alpha)); rho = 1 repeats a factor of
+  the norm (no Bennett linkage), rho -> inf folds it (beta -> alpha); the rule takes
+  rho = TWO_POSE_SPEED_RATIO = 3, so tan(beta / 2) = tan(alpha / 2) / 2.  Last, the motions of
+  the linkage along and about s keep both poses and the shape; they are fixed by the frame of
+  pose 0: the common normal of the first pair is the segment of s of length |d| / 2 centred at
+  the point c of s nearest the origin, and the first axis (the one through c + d u / 4) has
+  the direction u x e_k / |u x e_k|, e_k the coordinate axis with the smallest |u_k| (the
+  first of those within 1e-9 max |u_i| of it).  So C(t) = (t - h1)(t - h2), h1 the rotation
+  quaternion of that unit axis (the factor of angle theta_1 = 2 arccot t) and
+  h2 = 3 h1 q / |a|: pose 0 at t = inf, pose 1 at t = 0 (both joints turned by pi).  No input
+  is degenerate except those that no Bennett motion fits: equal poses, a pure translation
+  (phi = 0) and a pure rotation or half-turn (d = 0: both poses lie on a line of the Study
+  quadric).  Exact input gives an exact curve when |a| and |a_vec x e_k| are rational (a_vec
+  the vector part of a), else a float one.
 * 3 poses -> quadratic (Bennett) motion: the conic in which the plane of the poses meets the
   Study quadric (Brunnthaler, Schroecker, Husty 2005).
 * 4 poses -> cubic motion (Hegedues, Schicho, Schroecker, "Four-pose synthesis of
@@ -39,8 +65,8 @@ from fractions import Fraction
 import numpy as np
 
 from .curve import RationalCurve
-from .dual_quaternion import (DualQuaternion, as_study_array, dual_quaternion_multiply,
-                              quaternion_multiply, to_exact)
+from .dual_quaternion import (MAX_CORRECTION, DualQuaternion, as_study_array,
+                              dual_quaternion_multiply, quaternion_multiply, to_exact)
 from .limits import MAX_DIGITS, MAX_MAGNITUDE, check_exact_size
 
 __all__ = ["InterpolationError", "MotionInterpolation", "CubicFamily"]
@@ -49,6 +75,9 @@ __all__ = ["InterpolationError", "MotionInterpolation", "CubicFamily"]
 POSE_RTOL = 1e-9
 #: Relative size below which a quantity of the construction counts as zero (degenerate case).
 DEGENERATE_TOL = 1e-9
+#: The two-pose rule's ratio rho = omega_2 / omega_1 of the speeds of its two half-turn joints
+#: (module docstring): tan(beta / 2) = tan(alpha / 2) (rho - 1) / (rho + 1).
+TWO_POSE_SPEED_RATIO = 3
 #: Smallest largest |primal entry| of a pose scaled to largest |entry| 1: translations up to
 #: about 1e12 times the rotation part.
 PRIMAL_MIN = 1e-12
@@ -95,9 +124,12 @@ def _as_pose(pose, index):
     else:
         off = abs(condition) > 1e-10 * np.linalg.norm(arr[:4]) * np.linalg.norm(arr)
     if off:
+        residual = DualQuaternion(arr).study_residual()
+        hint = (": if it was rounded, DualQuaternion.project_to_study_quadric() corrects it"
+                if residual <= MAX_CORRECTION else "")
         raise InterpolationError(f"pose {index} is off the Study quadric (p0p4 + p1p5 + p2p6 + "
                                  f"p3p7 = {float(condition):.3g} with the largest entry scaled "
-                                 "to 1)")
+                                 f"to 1, relative residual {residual:.2g}){hint}")
     return arr
 
 
@@ -630,6 +662,66 @@ def _quadratic(poses, parameters):
     return curve
 
 
+def _two_pose_bennett(poses):
+    """The Bennett motion of the two-pose rule (module docstring), verified."""
+    arrs = _poses(poses, (2,))
+    qs, first = _to_identity_frame(arrs)
+    q = qs[1]
+    qf = np.asarray(q, float)
+    if np.linalg.norm(qf[1:4]) <= DEGENERATE_TOL * np.linalg.norm(qf[:4]):
+        raise InterpolationError("pose 1 differs from pose 0 by a pure translation: no Bennett "
+                                 "motion passes through both (the method excludes prismatic "
+                                 "joints)")
+    if _is_zero(_polar(qs[0], q), float(np.linalg.norm(qf))):
+        raise InterpolationError("pose 1 differs from pose 0 by a pure rotation (a half-turn "
+                                 "included; no translation along its axis, to 1e-9 relative): "
+                                 "the two poses lie on a line of the Study quadric, and no "
+                                 "Bennett motion passes through both")
+    coeffs = _two_pose_coeffs(q, _sqrt) if q.dtype == object else None
+    if coeffs is None:
+        coeffs = _two_pose_coeffs(qf, math.sqrt)
+    curve = _curve(_back_to_original_frame(coeffs, first))
+    _verify(curve, arrs, [Fraction(0) if curve.is_exact else 0.0])
+    return curve
+
+
+def _two_pose_coeffs(q, sqrt):
+    """Coefficients of C(t) = (t - h1)(t - h2) (module docstring) for q = p0^-1 p1, or None
+    if `sqrt` gives no root (exact: None for an irrational one)."""
+    sizes = [abs(float(x)) for x in q[:4]]
+    if next(x for x, size in zip(q, sizes) if size > DEGENERATE_TOL * max(sizes)) < 0:
+        q = -q
+    a, b = q[:4], q[4:]
+    a0, a_vec = a[0], a[1:]
+    norm_a, norm_vec = a.dot(a), a_vec.dot(a_vec)
+    conj_a = np.concatenate([a[:1], -a_vec])
+    translation = -2 * quaternion_multiply(b, conj_a)[1:] / norm_a
+    along = translation.dot(a_vec) / norm_vec * a_vec  # d u
+    across = translation - along
+    # the point of the screw axis nearest the origin, and the middle of the first pair's normal
+    foot = (across + a0 / norm_vec * _cross(a_vec, across)) / 2
+    centre = foot + along / 4  # the second axis meets the screw axis at foot - along / 4
+    k = next(i for i, size in enumerate(sizes[1:])
+             if size <= min(sizes[1:]) + DEGENERATE_TOL * max(sizes[1:]))
+    direction = _cross(a_vec, np.eye(3, dtype=int)[k].astype(q.dtype))
+    root_a, root_dir = sqrt(norm_a), sqrt(direction.dot(direction))
+    if root_a is None or root_dir is None:
+        return None
+    direction = direction / root_dir
+    zero = q[:1] * 0
+    # the rotation quaternion of a unit axis (g, c x g) is -(g, -(c x g)) (factorization.py)
+    h1 = np.concatenate([zero, -direction, zero, _cross(centre, direction)])
+    h2 = (TWO_POSE_SPEED_RATIO / root_a) * dual_quaternion_multiply(h1, q)
+    identity = _identity(q.dtype)
+    return np.stack([identity, -(h1 + h2), dual_quaternion_multiply(h1, h2)], axis=1)
+
+
+def _cross(x, y):
+    """Cross product of 3-vectors (exact for Fractions)."""
+    return np.array([x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2],
+                     x[0] * y[1] - x[1] * y[0]], dtype=x.dtype)
+
+
 def _points_motion(points, parameters):
     """Motion of degree n (5 points: 2, 7 points: 3) whose origin passes through the points."""
     try:
@@ -692,16 +784,28 @@ def _verify_points(curve, pts, ts):
             raise InterpolationError(f"verification failed: point {i} is missed by {err:.3g}")
 
 
+def _is_default_parameters(parameters):
+    """True if `parameters` is the default (-1, 1) of MotionInterpolation.interpolate."""
+    return (isinstance(parameters, (tuple, list)) and len(parameters) == 2
+            and all(type(x) in (int, float) and x == y for x, y in zip(parameters, (-1, 1))))
+
+
 class MotionInterpolation:
     """Interpolation of poses and points by rational motions (callable on the class)."""
 
     @staticmethod
-    def interpolate(poses, all_solutions=False, family=0, lam=0, parameters=(-1, 1)):
-        """Motion polynomial through 3 poses (quadratic) or 4 poses (cubic).
+    def interpolate(poses, all_solutions=False, family=0, lam=0, parameters=(-1, 1),
+                    third_pose=None):
+        """Motion polynomial through 2 or 3 poses (quadratic) or 4 poses (cubic).
 
         Poses: DualQuaternion, Study 8-vectors or 4x4 homogeneous matrices; pose 0 is reached
         at t = inf (if it is the identity the result is monic).
 
+        2 poses: the Bennett motion of the two-pose rule (module docstring): deterministic, its
+        longest link the least possible (half the translation of p0^-1 p1 along its screw
+        axis), pose 1 at t = 0 (parameters other than the default are refused).
+        `third_pose=p2` instead gives the 3-pose quadratic through p0, p1, p2 (p2 is "pose 2"
+        in messages), p1 and p2 at t = parameters.
         3 poses: the unique quadratic, with poses 1 and 2 at t = parameters (default -1, 1).
         4 poses: the cubics form one or two real one-parameter families (CubicFamily): one
         per ruling of the quadric the poses span on the Study quadric.  `family` picks one in
@@ -710,7 +814,8 @@ class MotionInterpolation:
         `lam` picks the member: the one through p_r (lam - k), the point of the line of the
         family's ruling through its reference pose p_r (pose 0 unless pose 0 differs from
         another pose by a half-turn; see CubicFamily) at parameter lam on that line; default
-        lam = 0.  `all_solutions=True` returns the list of CubicFamily objects instead.
+        lam = 0.  `all_solutions=True` returns the list of CubicFamily objects instead (for
+        2 or 3 poses: a list of the one curve).
         Each pose is scaled to largest |entry| 1 first; the leading coefficient is then pose 0.
 
         Raises InterpolationError (a ValueError) with the reason when no such motion exists
@@ -722,13 +827,23 @@ class MotionInterpolation:
             count = len(poses)
         except TypeError:
             raise InterpolationError("poses must be a sequence") from None
-        if count == 3:
+        if third_pose is not None and count != 2:
+            raise InterpolationError(f"third_pose= goes with 2 poses, got {count}")
+        if count == 2 and third_pose is None:
+            if not _is_default_parameters(parameters):
+                raise InterpolationError("parameters= needs 3 poses or third_pose=: the "
+                                         "two-pose rule reaches pose 1 at t = 0")
+            curve = _two_pose_bennett(poses)
+            return [curve] if all_solutions else curve
+        if count == 3 or third_pose is not None:
             try:
                 params = [_real(t, "a parameter") for t in parameters]
             except TypeError:
                 raise InterpolationError("parameters must be two numbers") from None
             if len(params) != 2 or params[0] == params[1]:
                 raise InterpolationError("need two distinct parameters for poses 1 and 2")
+            if third_pose is not None:
+                poses = list(poses) + [third_pose]
             curve = _quadratic(poses, params)
             return [curve] if all_solutions else curve
         if count == 4:
@@ -746,7 +861,8 @@ class MotionInterpolation:
                 raise InterpolationError(f"family {family} does not exist; there are "
                                          f"{len(families)} real families")
             return families[family].curve(lam)
-        raise InterpolationError(f"need 3 or 4 poses, got {count}")
+        raise InterpolationError(f"need 3 or 4 poses, or 2 (a Bennett motion through both), "
+                                 f"got {count}")
 
     @staticmethod
     def interpolate_points(points, parameters=None):

@@ -3,6 +3,7 @@
 joint's angle against the driving angle with a cursor at the current angle."""
 
 import collections
+import math
 import time
 
 import FreeCADGui as Gui
@@ -14,7 +15,7 @@ from kinematics.motion_study import motion_table
 from .. import preferences, workflow
 from ..clearance_doc import document_mechanism
 from ..mechanism_document import mechanism_parts
-from .widgets import Panel, UndoStep, error_text, plot_canvas, set_status, spin
+from .widgets import Panel, UndoStep, button, error_text, plot_canvas, set_status, spin
 
 HINT = "Drag the slider, type an angle or press Play."
 
@@ -98,6 +99,9 @@ class AnimatePanel(Panel):
         controls.addRow(self.play_button)
         controls.addRow("Speed", self.speed)
         controls.addRow(self.loop)
+        controls.addRow(button("Go to the selected object's Placement", self.go_to_selection,
+                               "Move to the driving angle where the tool frame reaches the "
+                               "selected object's Placement, or comes nearest to it"))
         self.layout.addLayout(controls)
         self._build_plot()
         self.layout.addStretch(1)
@@ -201,6 +205,35 @@ class AnimatePanel(Panel):
         while self.shown_at and self.shown_at[0] < now - self.RATE_WINDOW:
             self.shown_at.popleft()
         return True
+
+    def go_to_selection(self, placement=None):
+        """Move to where the tool frame comes nearest to `placement` (default: the first
+        selected object's global Placement); the status says how near.  The
+        NearestMotionPose, or None (the status says why)."""
+        if placement is None:
+            chosen = [o for o in Gui.Selection.getSelection(self.doc.Name)
+                      if hasattr(o, "Placement")]
+            if not chosen:
+                set_status(self.status, "Select an object with a Placement first.", False)
+                return None
+            getter = getattr(chosen[0], "getGlobalPlacement", None)
+            placement = getter() if getter is not None else chosen[0].Placement
+        try:
+            found = workflow.nearest_motion_pose(self.doc, placement, self.motion)
+        except Exception as exc:  # noqa: BLE001 - the status tells the user
+            set_status(self.status, f"Cannot go there: {error_text(exc)}", False)
+            return None
+        self.pause()
+        self.set_angle(math.degrees(float(found.angle)) % 360.0)
+        away = (f"{found.translation_distance:.3g} mm and "
+                f"{math.degrees(float(found.rotation_angle)):.3g}\N{DEGREE SIGN}")
+        reached = found.translation_distance < 1e-6 * float(self.motion.Scale) and \
+            float(found.rotation_angle) < 1e-6
+        set_status(self.status, (f"The tool frame reaches that pose at "
+                                 f"{self.current_angle():.2f}\N{DEGREE SIGN}." if reached
+                                 else f"Nearest tool pose at {self.current_angle():.2f}"
+                                 f"\N{DEGREE SIGN}: {away} away."), True)
+        return found
 
     def display_rate(self):
         """Frames shown per second, over the last second (or since Play, if shorter): those

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""New mechanism from 3 or 4 poses, with a preview of the tool path."""
+"""New mechanism from 2, 3 or 4 poses, with a preview of the tool path."""
 
 import re
 
@@ -8,12 +8,13 @@ import FreeCADGui as Gui
 from PySide import QtGui
 
 from kinematics import DualQuaternion, FactorizationProvider, RationalMechanism
+from kinematics.dual_quaternion import MAX_CORRECTION
 
 from .. import workflow
 from .polynomial import size_group, size_text
 from .widgets import Panel, button, debounce, error_text, fit_view, set_status, spin
 
-EMPTY_HINT = ("Type 3 or 4 poses below, one per line, or select 3 or 4 objects and take "
+EMPTY_HINT = ("Type 2, 3 or 4 poses below, one per line, or select 2 to 4 objects and take "
               "their Placements; the tool path is previewed in the 3D view.")
 _LINE_PREFIX = re.compile(r"^pose line \d+:\s*")
 _KINEMATICS_POSES = re.compile(r"\b(poses?) (\d+)(?: and (\d+))?")
@@ -129,8 +130,15 @@ def _selected_placements():
     return out
 
 
+#: What the panel says about the motion it picks for two poses (kinematics.interpolation).
+TWO_POSES_NOTE = ("Two poses: many Bennett motions fit; this one (a fixed rule, the same "
+                  "every time) has the shortest longest link possible, half the screw "
+                  "translation from pose 1 to pose 2, which is reached at t = 0. Add a "
+                  "third pose to choose another.")
+
+
 class PosesPanel(Panel):
-    """3 or 4 poses (typed Study parameters, or the selected objects' Placements) -> motion
+    """2, 3 or 4 poses (typed Study parameters, or the selected objects' Placements) -> motion
     through them -> mechanism.  Previews the tool path; lets the user pick the solution
     (family and family parameter lam for 4 poses).  Poses are numbered from 1, in the order
     of the lines, in everything the panel says.  For tests: set_poses_text(text),
@@ -151,10 +159,10 @@ class PosesPanel(Panel):
         self._families_text = None
         self._placements = None
         self._fitted = False
-        intro = QtGui.QLabel("Three poses give a Bennett linkage, four poses a 6R linkage. "
-                             "One pose per line: the 8 Study parameters p0..p7 (integers and "
-                             "fractions stay exact). Pose 1 is reached at the home "
-                             "configuration.")
+        intro = QtGui.QLabel("Two or three poses give a Bennett linkage, four poses a 6R "
+                             "linkage. One pose per line: the 8 Study parameters p0..p7 "
+                             "(integers and fractions stay exact). Pose 1 is reached at the "
+                             "home configuration.")
         intro.setWordWrap(True)
         self.layout.addWidget(intro)
         self.text = QtGui.QPlainTextEdit()
@@ -172,7 +180,7 @@ class PosesPanel(Panel):
                              "that the kinematics is well scaled")
         self.unit.valueChanged.connect(self._unit_changed)
         sel_form.addRow("Unit", self.unit)
-        sel_form.addRow(button("Take the Placements of the 3 or 4 selected objects",
+        sel_form.addRow(button("Take the Placements of the 2 to 4 selected objects",
                                self.take_selection))
         self.layout.addWidget(sel)
 
@@ -188,6 +196,12 @@ class PosesPanel(Panel):
         sol_form.addRow("Parameter \N{GREEK SMALL LETTER LAMDA}", self.lam)
         self.layout.addWidget(solutions)
 
+        self.project_button = button("Project onto the Study quadric", self.project_poses,
+                                     "Correct poses that are off the Study quadric by "
+                                     "rounding: the nearest pose with the same rotation "
+                                     "(DualQuaternion.project_to_study_quadric)")
+        self.project_button.hide()
+        self.layout.addWidget(self.project_button)
         self.scale, self.joint_length = size_group(self.layout)
         self.scale.valueChanged.connect(self._changed)
         self.joint_length.valueChanged.connect(self._changed)
@@ -195,7 +209,7 @@ class PosesPanel(Panel):
         self.timer = debounce(self.update_preview, 300)
         if poses_text is not None:
             self.set_poses_text(poses_text)
-        elif use_selection and len(_selected_placements()) in (3, 4):
+        elif use_selection and len(_selected_placements()) in (2, 3, 4):
             self.take_selection()
         self.update_preview()
 
@@ -211,8 +225,8 @@ class PosesPanel(Panel):
         """Poses from Placements (default: the selected objects'); sets the scale to the
         unit so that the mechanism passes through them at their real size."""
         placements = list(placements) if placements is not None else _selected_placements()
-        if len(placements) not in (3, 4):
-            self._error(f"Select 3 or 4 objects with a Placement (selected: "
+        if len(placements) not in (2, 3, 4):
+            self._error(f"Select 2, 3 or 4 objects with a Placement (selected: "
                         f"{len(placements)}).")
             return False
         self._placements = placements
@@ -274,6 +288,40 @@ class PosesPanel(Panel):
         self.family.setEnabled(bool(self.families))
         self.lam.setEnabled(bool(self.families))
 
+    def _offer_projection(self, text):
+        """Show the projection button when every pose off the Study quadric is off by no
+        more than rounding (kinematics MAX_CORRECTION), with the largest correction."""
+        self.project_button.hide()
+        try:
+            residuals = [DualQuaternion(p).study_residual() for p in parse_pose_lines(text)]
+        except Exception:  # noqa: BLE001 - another error: nothing to project
+            return
+        worst = max(residuals, default=0.0)
+        if 0 < worst <= MAX_CORRECTION:
+            self.project_button.setText(f"Project onto the Study quadric (largest relative "
+                                        f"correction {worst:.2g})")
+            self.project_button.show()
+
+    def project_poses(self):
+        """Replace the poses by their projections onto the Study quadric (those on it stay
+        as typed); the status says which poses moved and by how much.  False if none could
+        be projected (the message says why)."""
+        try:
+            poses = parse_pose_lines(self.text.toPlainText())
+            projected = [DualQuaternion(p).project_to_study_quadric() for p in poses]
+        except Exception as exc:  # noqa: BLE001
+            self._error(exc)
+            return False
+        moved = [(k + 1, c.relative) for k, (_, c) in enumerate(projected) if c.relative > 0]
+        self.set_poses_text("\n".join(workflow.pose_text(q, digits=17) if c.relative > 0
+                                      else workflow.pose_text(p)
+                                      for p, (q, c) in zip(poses, projected)))
+        if moved and self.mechanism is not None:
+            note = ", ".join(f"pose {k} by {r:.2g}" for k, r in moved)
+            set_status(self.status, f"{self.status.text()}\nProjected onto the Study quadric: "
+                       f"{note} (relative)", True)
+        return bool(moved)
+
     def is_empty(self):
         return not self.text.toPlainText().strip()
 
@@ -285,12 +333,13 @@ class PosesPanel(Panel):
         text = self.text.toPlainText()
         if self.is_empty():
             self.preview.remove()
+            self.project_button.hide()
             set_status(self.status, EMPTY_HINT, None)
             return False
         try:
             poses = parse_pose_lines(text)
-            if len(poses) not in (3, 4):
-                raise ValueError(f"need 3 or 4 poses (one per line), got {len(poses)}")
+            if len(poses) not in (2, 3, 4):
+                raise ValueError(f"need 2, 3 or 4 poses (one per line), got {len(poses)}")
             try:
                 self._update_families(poses, text)
                 family = max(self.family.currentIndex(), 0)
@@ -300,9 +349,13 @@ class PosesPanel(Panel):
         except Exception as exc:  # noqa: BLE001 - the status tells the user
             self.preview.remove()
             set_status(self.status, f"No motion: {error_text(exc)}", False)
+            self._offer_projection(text)
             return False
+        self.project_button.hide()
         lines = [f"{'Cubic' if self.curve.degree == 3 else 'Quadratic'} motion through "
                  f"{len(poses)} poses"]
+        if len(poses) == 2:
+            lines.append(TWO_POSES_NOTE)
         try:
             self.mechanism = RationalMechanism(
                 FactorizationProvider.factorize_motion_curve(self.curve))
@@ -338,7 +391,7 @@ class PosesPanel(Panel):
 
     def accept(self):
         if not self.update_preview():
-            self._error("Type 3 or 4 poses first (or take the selected objects' "
+            self._error("Type 2, 3 or 4 poses first (or take the selected objects' "
                         "Placements)." if self.is_empty() else self.status.text())
             return False
         try:

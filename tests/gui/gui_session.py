@@ -13,6 +13,8 @@ import os
 import sys
 import time
 
+import numpy as np
+
 import FreeCAD as App
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
@@ -377,6 +379,25 @@ def poses_panel(checks):
     checks["numbering"] = numbering
     panel.set_poses_text("\n".join(good))
     checks["family_texts"] = [panel.family.itemText(k) for k in range(panel.family.count())]
+    # poses rounded to 10 digits in a rational frame: off the quadric by rounding only;
+    # the panel offers the projection with the number, and the motion follows after it
+    from fractions import Fraction
+    from kinematics import DualQuaternion
+    from kinematics.dual_quaternion import quaternion_multiply
+    primal = np.array([Fraction(x) for x in (1, 3, -2, 1)], dtype=object)
+    shift = np.array([Fraction(0), Fraction(-9, 2), Fraction(1), Fraction(11, 3)], dtype=object)
+    frame = DualQuaternion(np.concatenate([primal, -quaternion_multiply(shift, primal) / 2]))
+    rounded = [", ".join(f"{float(x):.10g}" for x in
+                         (frame.inverse() * DualQuaternion(p) * frame).normalized().array())
+               for p in POSES]
+    panel.set_poses_text("\n".join(rounded))
+    checks["rounded_poses"] = [panel.mechanism is None, not panel.project_button.isHidden(),
+                               panel.project_button.text(), panel.status.text()]
+    checks["projected"] = [panel.project_poses(), panel.mechanism is not None,
+                           not panel.project_button.isHidden(), panel.status.text()]
+    panel.set_poses_text("\n".join(good[:2]))       # two poses: the rule's Bennett, said
+    checks["two_poses"] = [panel.mechanism is not None and panel.mechanism.num_joints,
+                           panel.status.text(), panel.preview.is_shown()]
     panel.reject()
     # typed poses (the paper's Eq. 4), bad input first
     panel = cmd.Activated(poses_text="1, 0, 0, 0\n0 0 0 1 1 0 1 0\n1 2 0 0 -2 1 0 0")
@@ -462,6 +483,17 @@ def animate_panel(checks):
     type_and_press_enter(panel, panel.speed, "120")
     checks["enter_speed"] = [panel.speed.value(), not panel.closed,
                              bool(Gui.Control.activeDialog())]
+    # "Go to the selected object's Placement": nothing selected, then the tool frame's
+    # pose at 200 deg (as a selected object's Placement would give it)
+    from freecad_rl.mechanism_document import pose_placement
+    Gui.Selection.clearSelection()
+    checks["go_to_nothing"] = [panel.go_to_selection(), panel.status.text()]
+    mechanism = motion.Proxy.mechanism(motion)
+    goal = pose_placement(mechanism.tool_pose(mechanism.t_from_angle(3.4906585039886591)),
+                          float(motion.Scale))   # 200 deg
+    found = panel.go_to_selection(goal)
+    checks["go_to_selection"] = [found is not None and float(found.distance),
+                                 float(motion.Angle), panel.status.text()]
     panel.set_angle(90.0)
     checks["slider_moves"] = float(motion.Angle) == 90.0 and panel.slider.value() == 900
     panel.slider.setValue(1200)  # as if the user dragged it

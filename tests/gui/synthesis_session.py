@@ -22,7 +22,8 @@ import FreeCADGui as Gui  # noqa: E402
 import numpy as np  # noqa: E402
 from PySide import QtCore, QtGui  # noqa: E402
 
-from session_support import (dialog_button, eventually, in_sight, make_default_button,  # noqa: E402
+from session_support import (dialog_button, eventually, in_sight,  # noqa: E402
+                             make_default_button,
                              menu_and_toolbar_checks, mouse, new_document, process_events,
                              record_message_boxes, results, send_key,
                              small_window_with_help_stub, start, window_shot)

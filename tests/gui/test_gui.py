@@ -179,8 +179,19 @@ def test_poses_panel_hint_and_numbering(gui_run):
     the panel says, the kinematics' own messages (from 0) included."""
     c = step_checks(gui_run, "poses_panel")
     text, kind = c["empty_status"]
-    assert kind == "hint" and "3 or 4 poses" in text and "got 0" not in text
+    assert kind == "hint" and "2, 3 or 4 poses" in text and "got 0" not in text
     assert c["empty_preview"] is False
+    # poses rounded to 10 digits: refused, the projection offered with its size, then fine
+    refused, offered, text, said = c["rounded_poses"]
+    assert refused is True and offered is True, said
+    assert "off the Study quadric" in said and "relative residual" in said
+    assert "largest relative correction" in text and "e-1" in text
+    moved, built, still_offered, status = c["projected"]
+    assert moved is True and built is True and still_offered is False
+    assert "Projected onto the Study quadric: pose" in status
+    joints, status, shown = c["two_poses"]
+    assert joints == 4 and shown is True
+    assert "Bennett 4R" in status and "Two poses:" in status and "the same every time" in status
     n = c["numbering"]
     assert n["zero_primal"] == ["No motion: pose 2 has zero primal part: not a rigid motion",
                                 "error"]
@@ -204,6 +215,10 @@ def test_animate_panel(gui_run):
     assert c["enter_default_buttons"] >= 1
     assert c["enter_angle"] == [75.0, True, True]
     assert c["enter_speed"] == [120.0, True, True]
+    assert c["go_to_nothing"] == [None, "Select an object with a Placement first."]
+    distance, angle, status = c["go_to_selection"]
+    assert distance < 1e-9 and abs(angle - 200.0) < 1e-6
+    assert status.startswith("The tool frame reaches that pose at 200.00")
     assert c["slider_moves"] is True and c["slider_drag"] == 120.0
     assert c["playing"] is True and c["paused"] is True
     # the timer moved the mechanism on its own, forwards

@@ -30,7 +30,7 @@ def test_fields_are_the_design_cells():
     assert DOCUMENT_FIELDS == (("scale", "joint_length", "joint_style")
                                + tuple(n for n, _, _ in PHYSICAL_DEFAULTS)
                                + ("bed_x", "bed_y", "bed_z", "connection_points"))
-    assert FILE_VERSION == 3
+    assert FILE_VERSION == 4
 
 
 @pytest.mark.parametrize("which", ["bennett", "exact_6r"])

@@ -173,7 +173,6 @@ def test_points(count):
 
 
 @pytest.mark.parametrize("poses, message", [
-    (EQ4[:2], "need 3 or 4 poses"),
     (EQ4 + [EQ4[1]], "need 3 or 4 poses"),
     ([EQ4[0], EQ4[1], EQ4[1], EQ4[2]], "same pose"),
     ([EQ4[0], EQ4[1], [0, 0, 0, -2, -2, 0, -2, 0], EQ4[2]], "same pose"),

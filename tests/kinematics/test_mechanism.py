@@ -308,7 +308,7 @@ def test_saved_file_is_plain_versioned_json(exact_6r, bennett, tmp_path, monkeyp
         text = path.read_text(encoding="utf-8")
         data = json.loads(text)
         assert set(data) == {"format", "version", "factorizations", "physical_model"}
-        assert data["format"] == FILE_FORMAT and data["version"] == FILE_VERSION == 3
+        assert data["format"] == FILE_FORMAT and data["version"] == FILE_VERSION == 4
         cps = data["physical_model"]["connection_points"]
         assert len(cps) == m.num_joints and all(len(row) == 2 for row in cps)
         assert len(data["factorizations"]) == 2
@@ -347,7 +347,7 @@ BAD_FILES = {
     "no-format": (lambda d: {k: v for k, v in d.items() if k != "format"}, "format"),
     "wrong-format": (lambda d: _edit(d, format="freecad/other"), "format"),
     "no-version": (lambda d: {k: v for k, v in d.items() if k != "version"}, "version"),
-    "version-4": (lambda d: _edit(d, version=4), "version 4"),
+    "version-5": (lambda d: _edit(d, version=5), "version 5"),
     "version-0": (lambda d: _edit(d, version=0), "version 0"),
     "version-text": (lambda d: _edit(d, version="1"), "version"),
     "version-float": (lambda d: _edit(d, version=1.0), "version"),

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from kinematics import RationalMechanism, physical
+from kinematics.mechanism import FILE_VERSION
 from kinematics.physical import DEFAULT_JOINT_FRACTION
 from kin_support import (eq4_mechanism, feet_of_common_normal, fresh_mechanism,
                          point_line_distance, random_pose_6r, rodrigues)
@@ -487,7 +488,7 @@ def test_version_1_file_loads_with_the_default_model(mech, tmp_path):
     path.write_text(json.dumps(data), encoding="utf-8")
     back = RationalMechanism.from_saved_file(path)
     np.testing.assert_array_equal(back.connection_points, default)
-    assert back.to_dict()["version"] == 3
+    assert back.to_dict()["version"] == FILE_VERSION
     np.testing.assert_array_equal(RationalMechanism.from_dict(data).connection_points, default)
 
 
