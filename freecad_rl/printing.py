@@ -21,6 +21,7 @@ from kinematics.print_layout import (MIN_BASE_AREA, STABILITY_MARGIN, bed_fit,
                                      choose_orientations, pack_plates, smallest_footprint)
 
 from .clearance_doc import physical_parts as _physical_parts, printed_parts
+from .link_geometry import teardrop_roofs
 from .mechanism_document import (BED_DEFAULTS, PIN_TYPE, current_mechanism, joint_pins,
                                  mechanism_parts)
 from .proxies import proxy_type
@@ -88,6 +89,43 @@ def _bore_axes(obj):
     if proxy_type(obj) == PIN_TYPE:
         return [pin_layout(obj).axis()[1]]
     return [end - start for start, end, _ in LinkLayout(obj.Proxy.dimensions(obj)).bores]
+
+
+def _holes(obj):
+    """(start, end, radius) of a link's bores and pockets (the circle round a hex trap)."""
+    if proxy_type(obj) == PIN_TYPE:
+        return []
+    layout = LinkLayout(obj.Proxy.dimensions(obj))
+    return list(layout.bores) + [(floor, outer, size if kind == "round" else size / math.sqrt(3))
+                                 for floor, outer, kind, size in layout.pockets]
+
+
+def _candidates(obj, vertices, triangles, com):
+    """Orientations to try, best first: a printed pin lies on its flat (slot vertical); a
+    link stands where the least support is left once its holes have teardrop roofs."""
+    if proxy_type(obj) == PIN_TYPE:
+        return choose_orientations(vertices, triangles, com,
+                                   directions=[pin_layout(obj).print_down()])
+    return choose_orientations(vertices, triangles, com, _bore_axes(obj), holes=_holes(obj))
+
+
+def _with_roofs(obj, shape, rotation):
+    """The link's local solid with the teardrop roofs of its print orientation (rotation:
+    the part's frame to the bed's), or the solid unchanged when they would split it."""
+    if proxy_type(obj) == PIN_TYPE:
+        return shape
+    up = np.asarray(rotation, dtype=float).T @ np.array([0.0, 0.0, 1.0])
+    prisms = teardrop_roofs(obj.Proxy.dimensions(obj), up)
+    if not prisms:
+        return shape
+    cut = shape.cut(prisms[0].fuse(prisms[1:]) if len(prisms) > 1 else prisms[0])
+    solids = cut.Solids
+    if len(solids) != 1 or not solids[0].isValid():
+        App.Console.PrintWarning(f"Rational Linkages: {obj.Label}: the teardrop roofs of its "
+                                 "holes would split it; printed with round holes\n")
+        return shape
+    cleaned = solids[0].removeSplitter()
+    return cleaned if cleaned.isValid() else solids[0]
 
 
 def _base_faces(shape):
@@ -165,13 +203,13 @@ def prepare_part(obj, bed):
     # on a copy: a triangulation left on `local` would be reused, mixed with finer ones
     vertices, triangles = _mesh_arrays(local.copy(), ORIENTATION_DEFLECTION)
     com = _center_of_mass(local)
-    for orientation in choose_orientations(vertices, triangles, com, _bore_axes(obj)):
+    for orientation in _candidates(obj, vertices, triangles, com):
         rotation = orientation.rotation()
         # the mesh's vertices lie on the surface: its lowest is the solid's to within the
         # mesh accuracy, which every flat depth but 0 exceeds (OCC's BoundBox is looser)
         level = float((vertices @ rotation.T)[:, 2].min()) + orientation.flat_depth
         turn = App.Rotation(_matrix(rotation))
-        shape = local.copy()
+        shape = _with_roofs(obj, local.copy(), rotation)
         if orientation.flat_depth > 0:
             # the flat is cut in the part's own frame (OCC meshes a boolean of the turned
             # solid badly): keep what lies above `level` once turned

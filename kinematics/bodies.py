@@ -45,10 +45,14 @@ import math
 
 import numpy as np
 
+from .snap_fit import SnapFit, required_lever, required_slot_width
+
 __all__ = ["LinkDimensions", "PhysicalParameters", "PHYSICAL_DEFAULTS", "JOINT_STYLES",
            "SCREWS", "SCREW_LENGTHS", "LinkLayout", "PinLayout", "check_dimensions",
            "link_dimensions", "screw_length", "MIN_WALL", "KNUCKLE_FACTOR", "BORE_OVERRUN",
-           "MIN_BORE_LENGTH", "MAX_LENGTH", "MIN_FEATURE"]
+           "MIN_BORE_LENGTH", "MAX_LENGTH", "MIN_FEATURE", "PIN_FLAT_ANGLE", "pin_flat",
+           "PrintHalf", "LapJoint", "LapScrew", "SplitLayout", "LAP_SCREW", "LAP_LENGTH",
+           "KEEL_LIMIT", "PRINT_SLOPE", "CHANNEL_GAP"]
 
 #: Largest length (mm, either sign) of any dimension: 10 m.  Beyond it OCC's booleans slow
 #: to a halt (and no printer prints it).
@@ -56,22 +60,52 @@ MAX_LENGTH = 1e4
 #: Smallest radius, clearance, gap, height or lip (mm) of a printed feature.
 MIN_FEATURE = 0.05
 
-#: Thinnest wall (mm) left between a bore or pocket and the outside of its hub.
+#: Thinnest wall (mm) left between a bore or pocket and the outside of its hub (two
+#: nozzle widths), and the thinnest prong of a pin's split tip.
 MIN_WALL = 0.8
 #: Radius of the spheres at the arm's ends, relative to the arm radius.
 KNUCKLE_FACTOR = 1.15
+#: How much wider (mm) than the arm's capsule the channels past the hubs' end faces are.
+CHANNEL_GAP = 0.3
 #: How far (mm) a bore runs past the faces it cuts through, so that it cuts cleanly.
 BORE_OVERRUN = 0.5
 #: Shortest length (mm) of bore left under a pocket.
 MIN_BORE_LENGTH = 1.0
 #: The snap tip of a pin (mm): the lip's cylindrical part, the whole tip (lip and lead-in
-#: cone), how much thinner than the pin the cone ends, the slot's width over twice the lip
-#: and the slot's length beyond the tip.
+#: cone), how much thinner than the pin the cone ends, and the shortest slot (from the
+#: lip's inner face to the slot's root; longer where the strain needs it, see
+#: kinematics.snap_fit).  The slot's width is snap_fit.required_slot_width.
 SNAP_LIP_LENGTH = 0.8
 SNAP_TIP_LENGTH = 2.4
 SNAP_LEAD_IN = 0.4
-SNAP_SLOT_EXTRA = 0.4
 SNAP_SLOT_LENGTH = 8.0
+#: The least slope (degrees from the horizontal) of a downward-facing surface of a printed
+#: part.  Measured: PrusaSlicer 2.5's automatic supports (threshold 0, 0.2 mm layers) take
+#: some faces at exactly 45 degrees (teardrop roofs, keels), none at 50.
+PRINT_SLOPE = 50.0
+#: A printed pin lies on a flat along its axis, pin_radius * cos(PIN_FLAT_ANGLE) from the
+#: axis (degrees), with the slot between its prongs vertical.  What is left of a round
+#: section of radius rho >= pin_radius under the axis then slopes at least PIN_FLAT_ANGLE
+#: from the horizontal (its normal is acos(f / rho) from straight down), and the head's
+#: and lip's faces across the axis stand vertical: nothing needs support.
+PIN_FLAT_ANGLE = PRINT_SLOPE
+
+#: A link whose arm is long enough is printed as two halves, each lying on a flat parallel
+#: to its hub's axis and to the arm (LinkLayout.split).  They are joined by a lap in the
+#: middle of the arm held by two screws across it: ISO 4762 socket head cap screws M2 in
+#: ISO 273 medium clearance holes, heads in DIN 974-1 counterbores of one half, ISO 4032 nuts
+#: in hexagonal traps of the other.
+LAP_SCREW = {"name": "M2", "thread": 2.0, "hole": 2.4, "head_diameter": 3.8,
+             "head_height": 2.0, "counterbore": 4.4, "nut_width": 4.0, "nut_height": 1.6}
+#: The lap's length along the arm (mm), the screws' distance either side of its middle, the
+#: room between the lap and a hub, the least thread a lap screw has in its nut.
+LAP_LENGTH = 16.0
+LAP_SCREW_OFFSET = 4.0
+LAP_HUB_GAP = 1.0
+LAP_ENGAGEMENT = 1.2
+#: Smallest sine of the angle between the arm and a hub axis for which a half lies on a flat
+#: along both (smaller: the link is printed in one piece).
+MIN_SPLIT_SINE = 0.2
 
 #: Joint styles: a printed pin, or a metric screw and nut.
 JOINT_STYLES = ("pin", "M3", "M4")
@@ -98,7 +132,7 @@ PHYSICAL_DEFAULTS = (
     ("clearance", 0.3, "radial clearance of pins, heads and nuts in their holes"),
     ("axial_gap", 0.4, "axial play between the two hubs of a joint"),
     ("arm_radius", 4.0, "radius of the arm between the hubs"),
-    ("pin_head_radius", 5.0, "radius of a printed pin's head"),
+    ("pin_head_radius", 4.2, "radius of a printed pin's head"),
     ("pin_head_height", 2.0, "height of a printed pin's head"),
     ("snap_lip", 0.6, "how far the snap lip of a pin's split tip stands out over the pin"),
 )
@@ -234,6 +268,12 @@ def check_dimensions(dim):
         if dim.snap_lip <= dim.clearance:
             raise ValueError(f"snap_lip ({dim.snap_lip:g} mm) must exceed the clearance "
                              f"({dim.clearance:g} mm), or the lip cannot catch")
+        slot = required_slot_width(hw.catch_radius, hw.bore_radius)
+        if dim.pin_radius - slot / 2 < MIN_WALL:
+            raise ValueError(f"snap_lip ({dim.snap_lip:g} mm) needs a slot of {slot:.2f} mm "
+                             f"to pass the bore, which leaves prongs thinner than "
+                             f"{MIN_WALL:g} mm on a pin of radius {dim.pin_radius:g} mm: "
+                             f"make snap_lip smaller or pin_radius larger")
         if dim.pin_head_radius <= hw.bore_radius + 0.5:
             raise ValueError(f"pin_head_radius ({dim.pin_head_radius:g} mm) must exceed "
                              f"pin_radius + clearance + 0.5 mm ({hw.bore_radius + 0.5:g} mm)")
@@ -285,7 +325,10 @@ class LinkLayout:
     floor out past the end face, kind "round" (size its radius) or "hex" (size across flats,
     a corner towards the x axis of the pocket's frame, see `pocket_frame`).  knuckles: the two
     sphere centres (the ends of the arm, on the joint axes inside the hubs), knuckle_radius
-    their radius; arm (start, end, radius).  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets.
+    their radius; arm (start, end, radius); channels (start, end, radius): round holes
+    from each end face out along the pocket, CHANNEL_GAP wider than the arm's capsule.  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets -
+    channels (from the end face out); split (a SplitLayout, or None with split_reason saying why) how it is
+    printed; trap_corner the direction of a corner of the nut trap (None: pocket_frame's).
     pin: the PinLayout of joint i+1, which this link carries.
     """
 
@@ -338,7 +381,18 @@ class LinkLayout:
             (on_next(nxt.catch_floor),
              on_next(nxt.hub_first[0] - nxt.toward * (max(reach_next, tail_out) + margin)))
             + hw.catch_pocket]
-        self.pin = PinLayout(dim.joint_style, hw, nxt, on_next)
+        # past the end faces the channels are wider than the arm's capsule: the
+        # arm's end (on the axis at the face) is cut away there entirely, not hollowed
+        # into a thin crown round a narrower channel
+        self.channels = [
+            (on_own(own.hub_second[0]), self.pockets[0][1],
+             max(_Hardware.pocket_radius(hw.head_pocket), self.knuckle_radius + CHANNEL_GAP)),
+            (on_next(nxt.hub_first[0]), self.pockets[1][1],
+             max(_Hardware.pocket_radius(hw.catch_pocket), self.knuckle_radius + CHANNEL_GAP))]
+        self.split, self.split_reason = _split(self, dim, hw, z, u)
+        self.trap_corner = (None if self.split is None or dim.joint_style == "pin"
+                            else self.split.halves[1].horizontal(u))
+        self.pin = PinLayout(dim.joint_style, hw, nxt, on_next, self.trap_corner)
 
     def capsules(self):
         """Capsules that contain the solids: name -> (start, end, radius).
@@ -359,6 +413,160 @@ class LinkLayout:
         caps = list(self.capsules().values())
         ends = [(p, r) for start, end, r in caps for p in (start, end)]
         return max(float(np.linalg.norm(p - q)) + r + s for p, r in ends for q, s in ends)
+
+
+class PrintHalf:
+    """One printed half of a split link, in the link's frame (mm): side "own" (it holds
+    hub_own, joint i) or "next" (hub_next, joint i+1); up (unit vector: straight up when it
+    is printed), flat (the bed plane lies `flat` below the plane of its hub's axis and the
+    arm, which both lie horizontal), knuckle (the arm's end on the hub's axis, a point of
+    that plane), arm (start, end) of its piece of the arm, keep (+1 or -1: the side of the
+    lap plane, along LapJoint.normal, that it keeps in the lap)."""
+
+    def __init__(self, side, up, flat, knuckle, arm, keep):
+        self.side, self.up, self.flat, self.knuckle = side, up, float(flat), knuckle
+        self.arm, self.keep = arm, keep
+
+    def down(self):
+        return -self.up
+
+    def bed_point(self):
+        """A point of the bed plane."""
+        return self.knuckle - self.up * self.flat
+
+    def horizontal(self, axis):
+        """The unit vector across `axis` that lies horizontal when this half is printed."""
+        v = np.cross(np.asarray(axis, dtype=float), self.up)
+        return v / np.linalg.norm(v)
+
+
+class LapScrew:
+    """One screw across the lap (mm, the link's frame): point (on the arm's axis, in the lap
+    plane), axis (unit, from the head to the nut: the lap's normal), hole (start, end,
+    radius) through both halves, counterbore (floor, outer, radius) in the "own" half,
+    trap (floor, outer, across flats) in the "next" half with a corner on `corner`, head
+    (outer face, inner face, radius), nut (outer face, inner face, across flats), length
+    (nominal, mm), engagement (mm of thread in the nut)."""
+
+    def __init__(self, point, axis, corner, reach, length, head_out, nut_out):
+        iso = LAP_SCREW
+        c = 0.3
+        self.point, self.axis, self.corner = point, axis, corner
+        self.length = float(length)
+        head_in = head_out - iso["head_height"]
+        nut_in = nut_out - iso["nut_height"]
+        self.head = (point - axis * head_out, point - axis * head_in, iso["head_diameter"] / 2)
+        self.nut = (point + axis * nut_out, point + axis * nut_in, iso["nut_width"])
+        self.hole = (point - axis * reach, point + axis * reach, iso["hole"] / 2)
+        self.counterbore = (point - axis * head_in, point - axis * reach,
+                            iso["counterbore"] / 2)
+        self.trap = (point + axis * nut_in, point + axis * reach, iso["nut_width"] + 2 * c)
+        self.engagement = float(-head_in + self.length - nut_in)
+
+
+class LapJoint:
+    """The lap that joins the two halves of a split link (mm, the link's frame): centre (on
+    the arm's axis), direction (unit, along the arm from hub_own to hub_next), normal (unit,
+    across the arm: the "own" half keeps the side of -normal in the lap, the "next" half the
+    side of +normal), length (along the arm), screws (LapScrew, two)."""
+
+    def __init__(self, centre, direction, normal, length, screws):
+        self.centre, self.direction, self.normal = centre, direction, normal
+        self.length, self.screws = float(length), screws
+
+
+class SplitLayout:
+    """How a link is printed in two halves: halves (PrintHalf "own", PrintHalf "next") and
+    lap (LapJoint).
+
+    Each half lies on a flat parallel to its hub's axis and to the arm (both horizontal, at
+    the same height: the arm's end is on the axis), `flat` below them: a lying cylinder of
+    radius R cut there keeps only surface that slopes at least PRINT_SLOPE while
+    flat <= R cos(PRINT_SLOPE); the arm is a rod of arm_radius with a PRINT_SLOPE keel down
+    to the flat (inside the arm's capsule while flat <= KEEL_LIMIT arm radii).  Bores and pockets lie
+    horizontal and get teardrop roofs; a pocket too wide for the flat opens into a slot to
+    the bed.  The lap's normal is n_own - n_next (the halves' up vectors, their angle at most
+    90 degrees), so each half keeps the side of the lap plane below it: the lap faces face up
+    in both halves, the screws cross them at most 45 degrees from horizontal.
+    """
+
+    def __init__(self, halves, lap):
+        self.halves, self.lap = halves, lap
+
+
+def _keel_limit(slope_deg, capsule_factor):
+    """Deepest flat (in arm radii under the arm's axis) that a keel of `slope_deg` under a
+    rod of radius 1 reaches inside a capsule of radius capsule_factor: the keel's sides are
+    the rod's tangents at that slope, meeting at A = 1 / cos(slope) under the axis; at depth
+    h they are (A - h) / tan(slope) off the middle, and the corner lies on the capsule where
+    (A - h)^2 / T^2 + h^2 = k^2 (T = tan(slope), k = capsule_factor): the larger root."""
+    a = 1.0 / math.cos(math.radians(slope_deg))
+    t2 = math.tan(math.radians(slope_deg)) ** 2
+    k2 = capsule_factor ** 2
+    return (a + math.sqrt(a * a - (1.0 + t2) * (a * a - k2 * t2))) / (1.0 + t2)
+
+
+#: Deepest flat (arm radii) under a lying arm whose PRINT_SLOPE keel stays inside the arm's
+#: capsule (KNUCKLE_FACTOR arm radii).
+KEEL_LIMIT = _keel_limit(PRINT_SLOPE, KNUCKLE_FACTOR)
+
+
+def _hub_reach(hub, knuckle, direction):
+    """How far (mm) along `direction` from `knuckle` a hub (outer, inner, radius) reaches."""
+    outer, inner, radius = hub
+    axis = (inner - outer) / np.linalg.norm(inner - outer)
+    across = math.sqrt(max(0.0, 1.0 - float(axis @ direction) ** 2))
+    return max(float((p - knuckle) @ direction) for p in (outer, inner)) + radius * across
+
+
+def _split(layout, dim, hw, z, u):
+    """(SplitLayout, None) of a link, or (None, the reason it is printed in one piece)."""
+    k_own, k_next = layout.knuckles
+    arm = k_next - k_own
+    length = float(np.linalg.norm(arm))
+    if length < 1e-9:
+        return None, "the arm has no length"
+    a = arm / length
+    n_own, n_next = np.cross(z, a), np.cross(u, a)
+    if min(np.linalg.norm(n_own), np.linalg.norm(n_next)) < MIN_SPLIT_SINE:
+        return None, "the arm runs nearly along a joint axis"
+    n_own /= np.linalg.norm(n_own)
+    n_next /= np.linalg.norm(n_next)
+    if float(n_own @ n_next) < 0.0:
+        n_next = -n_next
+    flat = (min(KEEL_LIMIT * dim.arm_radius,
+                dim.hub_radius * math.cos(math.radians(PRINT_SLOPE))) - 0.02)
+    if flat < hw.bore_radius + MIN_WALL:
+        return None, (f"the bore ({hw.bore_radius:g} mm) is too wide for a flat "
+                      f"{flat:.2f} mm under the axis")
+    start = _hub_reach(layout.hub_own, k_own, a) + LAP_HUB_GAP
+    end = length - _hub_reach(layout.hub_next, k_next, -a) - LAP_HUB_GAP
+    if end - start < LAP_LENGTH:
+        return None, (f"the arm leaves {max(0.0, end - start):.1f} mm between the hubs, "
+                      f"less than the {LAP_LENGTH:g} mm lap")
+    centre = k_own + a * ((start + end) / 2)
+    normal = n_own - n_next
+    if np.linalg.norm(normal) < 1e-3:
+        normal = np.cross(a, n_own)
+    normal /= np.linalg.norm(normal)
+    cap = layout.knuckle_radius
+    iso = LAP_SCREW
+    head_out = math.sqrt(cap ** 2 - (iso["head_diameter"] / 2) ** 2) - 0.05
+    nut_out = math.sqrt(cap ** 2 - (iso["nut_width"] / math.sqrt(3)) ** 2) - 0.05
+    head_in, nut_in = head_out - iso["head_height"], nut_out - iso["nut_height"]
+    if min(head_in, nut_in) < MIN_WALL:
+        return None, f"the arm ({dim.arm_radius:g} mm) is too thin for M2 lap screws"
+    fitting = [n for n in SCREW_LENGTHS if -head_in + n <= nut_out
+               and -head_in + n - nut_in >= LAP_ENGAGEMENT]
+    if not fitting:
+        return None, f"no standard M2 screw fits the lap of a {dim.arm_radius:g} mm arm"
+    halves = (PrintHalf("own", n_own, flat, k_own, (k_own, centre + a * (LAP_LENGTH / 2)), -1),
+              PrintHalf("next", n_next, flat, k_next, (centre - a * (LAP_LENGTH / 2), k_next),
+                        +1))
+    corner = halves[1].horizontal(normal)
+    screws = [LapScrew(centre + a * offset, normal, corner, cap + 1.0, fitting[-1], head_out,
+                       nut_out) for offset in (-LAP_SCREW_OFFSET, LAP_SCREW_OFFSET)]
+    return SplitLayout(halves, LapJoint(centre, a, normal, LAP_LENGTH, screws)), None
 
 
 def _knuckle_depth(arm, outward, channel_radius, arm_radius):
@@ -382,13 +590,21 @@ def _knuckle_depth(arm, outward, channel_radius, arm_radius):
     return max(0.0, MIN_BORE_LENGTH + c * (r - w * c) / sin - w * sin)
 
 
-def pocket_frame(floor, outer):
+def pin_flat(shaft_radius):
+    """Distance (mm) from the axis of the flat a printed pin lies on (PIN_FLAT_ANGLE)."""
+    return shaft_radius * math.cos(math.radians(PIN_FLAT_ANGLE))
+
+
+def pocket_frame(floor, outer, corner=None):
     """Unit vectors (axis, x, y) of a pocket or nut from `floor` to `outer`: x is the
     direction across the axis that hexagons put a corner on (the same for the nut and its
-    trap)."""
+    trap): `corner` (made square to the axis) if given."""
     axis = np.asarray(outer, dtype=float) - np.asarray(floor, dtype=float)
     axis /= np.linalg.norm(axis)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    if corner is not None:
+        helper = np.asarray(corner, dtype=float)
+    else:
+        helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     x = helper - axis * float(helper @ axis)
     x /= np.linalg.norm(x)
     return axis, x, np.cross(axis, x)
@@ -400,14 +616,17 @@ class PinLayout:
     style "pin": head (outer face, inner face, radius), shaft (start, end, radius) from the
     head to the lip, lip (start, end, radius) the snap lip's cylinder, lead_in (start, end,
     start radius, end radius) the cone to the tip, slot (inner end, tip, width): the slot that
-    splits the tip, across the pocket frame's x.  The solid is head + shaft + lip + lead_in
-    - slot.  Screw styles ("M3", "M4"): head, shaft (the screw, to its tail), nut (outer
+    splits the tip, across the pocket frame's x; flat (mm from the axis, towards
+    print_down()): the pin is cut flat there to lie on the bed; snap the snap_fit.SnapFit of
+    its tip.  The solid is head + shaft + lip + lead_in - slot - the side of the flat away
+    from the axis.  Screw styles ("M3", "M4"): head, shaft (the screw, to its tail), nut (outer
     face, inner face, width across flats; corner on the pocket frame's x), length (the
     screw's nominal length, mm).
     """
 
-    def __init__(self, style, hw, stack, on_axis):
+    def __init__(self, style, hw, stack, on_axis, trap_corner=None):
         self.style = style
+        self.trap_corner = trap_corner
         toward = stack.toward
         head_out, head_in = stack.head
         catch_out, catch_in = stack.catch
@@ -419,18 +638,31 @@ class PinLayout:
             self.lip = (on_axis(catch_in), on_axis(lip_end), hw.catch_radius)
             self.lead_in = (on_axis(lip_end), on_axis(catch_out), hw.catch_radius,
                             hw.shaft_radius - SNAP_LEAD_IN)
-            slot_length = min(SNAP_SLOT_LENGTH + hw.catch_height,
-                              abs(head_in - catch_out) / 2)
+            width = required_slot_width(hw.catch_radius, hw.bore_radius)
+            self.flat = pin_flat(hw.shaft_radius)
+            lever = max(SNAP_SLOT_LENGTH, required_lever(hw.shaft_radius, hw.catch_radius,
+                                                         hw.bore_radius, width, self.flat))
+            slot_length = min(lever + hw.catch_height, abs(head_in - catch_out) / 2)
             self.slot = (on_axis(catch_out + toward * slot_length),
-                         on_axis(catch_out - toward * BORE_OVERRUN),
-                         2 * (hw.catch_radius - hw.shaft_radius) + SNAP_SLOT_EXTRA)
+                         on_axis(catch_out - toward * BORE_OVERRUN), width)
             self.tip = on_axis(catch_out)
+            lead = math.atan2(hw.catch_radius - (hw.shaft_radius - SNAP_LEAD_IN),
+                              SNAP_TIP_LENGTH - SNAP_LIP_LENGTH)
+            self.snap = SnapFit(hw.shaft_radius, hw.catch_radius, hw.bore_radius, width,
+                                slot_length - hw.catch_height, self.flat, lead)
         else:
             self.shaft = (on_axis(head_in), on_axis(stack.tail), hw.shaft_radius)
             self.nut = (on_axis(catch_out), on_axis(catch_in),
                         SCREWS[style]["nut_width"])
             self.length = abs(stack.tail - head_in)
             self.tip = on_axis(stack.tail)
+
+    def print_down(self):
+        """Unit vector (the carrier link's frame) that points down onto the bed when a
+        printed pin lies on its flat: minus the y of pocket_frame(slot inner end, tip), so
+        that the slot (across that frame's x) is vertical."""
+        _, _, y = pocket_frame(self.slot[0], self.slot[1])
+        return -y
 
     def capsule(self):
         """(start, end, radius) of a capsule that contains the part."""

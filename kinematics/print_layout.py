@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 __all__ = ["Orientation", "choose_orientations", "rotation_down", "support_area",
+           "support_volume", "hole_walls",
            "bed_fit", "smallest_footprint", "pack_plates", "OVERHANG_ANGLE", "MIN_BASE_AREA", "FLAT_DEPTHS",
            "STABILITY_MARGIN", "MIN_TIP_ANGLE", "PLATE_GAP"]
 
@@ -70,26 +71,68 @@ def _triangle_geometry(vertices, triangles):
     return p, area, normal
 
 
-def support_area(vertices, triangles, down, flat_depth=0.0):
-    """Area (mm^2) that needs support with the part standing on `down` (see module
-    docstring): downward surfaces steeper than OVERHANG_ANGLE, not on the bed."""
+def _overhangs(vertices, triangles, down, flat_depth, exclude):
+    """(area, cosine to straight down, height over the bed) of the triangles that need
+    support standing on `down` (see support_area)."""
     vertices = np.asarray(vertices, dtype=float)
     p, area, normal = _triangle_geometry(vertices, np.asarray(triangles))
     d = _unit(down)
     height = float((vertices @ d).max()) - p @ d         # (T, 3) over the lowest point
-    facing = normal @ d >= math.cos(math.radians(90.0 - OVERHANG_ANGLE))
+    cosine = normal @ d
+    facing = cosine >= math.cos(math.radians(90.0 - OVERHANG_ANGLE))
     on_bed = height.max(axis=1) <= flat_depth + BED_CONTACT
-    return float(area[facing & ~on_bed].sum())
+    keep = facing & ~on_bed
+    if exclude is not None:
+        keep &= ~np.asarray(exclude, dtype=bool)
+    return area[keep], cosine[keep], height[keep].mean(axis=1) - flat_depth
+
+
+def support_area(vertices, triangles, down, flat_depth=0.0, exclude=None):
+    """Area (mm^2) that needs support with the part standing on `down` (see module
+    docstring): downward surfaces steeper than OVERHANG_ANGLE, not on the bed; `exclude` a
+    boolean mask of triangles left out (hole walls, see hole_walls)."""
+    area, _, _ = _overhangs(vertices, triangles, down, flat_depth, exclude)
+    return float(area.sum())
+
+
+def support_volume(vertices, triangles, down, flat_depth=0.0, exclude=None):
+    """Estimate (mm^3) of the support under the overhangs of support_area: each one's area
+    projected on the bed times its height over the bed (the column a slicer fills)."""
+    area, cosine, height = _overhangs(vertices, triangles, down, flat_depth, exclude)
+    return float((area * cosine * np.maximum(height, 0.0)).sum())
+
+
+def hole_walls(vertices, triangles, holes, tolerance=0.05):
+    """Boolean mask of the triangles on the round walls of `holes` ((start, end, radius)
+    cylinders, mm): centre within radius + tolerance of the axis, between the ends, normal
+    across the axis.  Print preparation gives a hole whose roof would overhang a teardrop
+    roof, so its walls need no support in any orientation; its floors (across the axis)
+    are not walls."""
+    p, _, normal = _triangle_geometry(np.asarray(vertices, dtype=float),
+                                      np.asarray(triangles))
+    centre = p.mean(axis=1)
+    mask = np.zeros(len(centre), dtype=bool)
+    for start, end, radius in holes:
+        start = np.asarray(start, dtype=float)
+        axis = np.asarray(end, dtype=float) - start
+        length = float(np.linalg.norm(axis))
+        axis /= length
+        along = (centre - start) @ axis
+        off = np.linalg.norm(centre - start - np.outer(along, axis), axis=1)
+        mask |= ((off <= radius + tolerance) & (along >= -tolerance)
+                 & (along <= length + tolerance) & (np.abs(normal @ axis) < 0.3))
+    return mask
 
 
 class Orientation:
     """How a part is printed: down (3,), flat_depth (mm), base_area (mm^2, the convex hull
     of the base: an upper bound of the flat's own area), stability (mm: how far the centre
     of mass is inside that hull), support_area (mm^2), vertical_bores (count), tip_angle
-    (degrees it tilts before it tips over)."""
+    (degrees it tilts before it tips over), support_volume (mm^3, support_volume)."""
 
     def __init__(self, down, flat_depth, base_area, stability, support, vertical_bores,
-                 tip_angle=90.0):
+                 tip_angle=90.0, support_volume=0.0):
+        self.support_volume = float(support_volume)
         self.down = _unit(down)
         self.flat_depth = float(flat_depth)
         self.base_area = float(base_area)
@@ -148,32 +191,36 @@ def _base(vertices, edges, d, depth):
 
 
 def choose_orientations(vertices, triangles, center_of_mass, bore_axes=(),
-                        min_base=MIN_BASE_AREA, samples=DIRECTION_SAMPLES):
-    """The ways to print a part, best first: the orientations (the bore axes both ways, the
-    normals of the part's flat regions, and `samples` directions spread over the sphere; each with the shallowest flat of
-    FLAT_DEPTHS that works) where the part stands on a base whose convex hull has at least
-    `min_base` mm^2, with its centre of mass STABILITY_MARGIN inside; ordered by the most
-    vertical bores, then those that tilt MIN_TIP_ANGLE before they tip, then the least
-    support area, then the shallowest flat.  The hull is an
-    upper bound of the flat's area: the caller checks the exact solid and takes the first
-    that passes."""
+                        min_base=MIN_BASE_AREA, samples=DIRECTION_SAMPLES, holes=(),
+                        directions=None):
+    """The ways to print a part, best first: the orientations (`directions` if given,
+    else the bore axes both ways, the normals of the part's flat regions and `samples`
+    directions spread over the sphere; each with the shallowest flat of FLAT_DEPTHS that
+    works) where the part stands on a base whose convex hull has at least `min_base` mm^2,
+    with its centre of mass STABILITY_MARGIN inside; ordered by those that tilt
+    MIN_TIP_ANGLE before they tip first, then the least support (support_volume, the walls
+    of `holes` left out: see hole_walls), then the shallowest flat.  The hull is an upper
+    bound of the flat's area: the caller checks the exact solid and takes the first that
+    passes."""
     vertices = np.asarray(vertices, dtype=float)
     triangles = np.asarray(triangles, dtype=int)
     edges = np.unique(np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
                                               triangles[:, [2, 0]]]), axis=1), axis=0)
     axes = [_unit(a) for a in bore_axes]
-    directions = ([s * a for a in axes for s in (1.0, -1.0)] + _flat_normals(vertices, triangles,
-                                                                            min_base)
-                  + list(_fibonacci_sphere(samples)))
+    if directions is None:
+        directions = ([s * a for a in axes for s in (1.0, -1.0)]
+                      + _flat_normals(vertices, triangles, min_base)
+                      + list(_fibonacci_sphere(samples)))
     unique = []
     for d in directions:
+        d = _unit(d)
         if all(float(d @ e) < 1.0 - 1e-9 for e in unique):
             unique.append(d)
-    directions = unique
+    walls = hole_walls(vertices, triangles, holes) if len(holes) else None
     com = np.asarray(center_of_mass, dtype=float)
     cos_vertical = math.cos(math.radians(VERTICAL_TOLERANCE))
     found = []
-    for d in directions:
+    for d in unique:
         vertical = sum(abs(float(a @ d)) >= cos_vertical for a in axes)
         for depth in FLAT_DEPTHS:
             hull, R, level = _base(vertices, edges, d, depth)
@@ -185,9 +232,11 @@ def choose_orientations(vertices, triangles, center_of_mass, bore_axes=(),
             if inside < STABILITY_MARGIN:
                 continue
             tip = math.degrees(math.atan2(inside, max(c[2] - level, 1e-9)))
-            support = support_area(vertices, triangles, d, depth)
-            found.append(((-vertical, tip < MIN_TIP_ANGLE, round(support, 1), depth),
-                          Orientation(d, depth, hull.volume, inside, support, vertical, tip)))
+            support = support_area(vertices, triangles, d, depth, walls)
+            volume = support_volume(vertices, triangles, d, depth, walls)
+            found.append(((tip < MIN_TIP_ANGLE, round(volume), depth),
+                          Orientation(d, depth, hull.volume, inside, support, vertical, tip,
+                                      volume)))
             break
     found.sort(key=lambda item: item[0])
     return [orientation for _, orientation in found]

@@ -15,6 +15,8 @@ command -v xvfb-run >/dev/null 2>&1 || need_apt+=(xvfb xauth)
 /usr/bin/python3 -c 'import scipy.optimize' >/dev/null 2>&1 || need_apt+=(python3-scipy)
 # ffmpeg: MP4 animation export (GIF needs only Pillow, which FreeCAD pulls in)
 command -v ffmpeg >/dev/null 2>&1 || need_apt+=(ffmpeg)
+# prusa-slicer: slices printed parts to measure filament, support and print time (kinematics.slicer)
+command -v prusa-slicer >/dev/null 2>&1 || need_apt+=(prusa-slicer)
 # QtTest for the PySide that FreeCAD uses (the GUI tests send real key and mouse events);
 # only where the release packages it
 for pyside in PySide2 PySide6; do

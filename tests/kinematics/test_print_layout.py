@@ -16,7 +16,8 @@ import pytest
 from kinematics.print_layout import (MIN_BASE_AREA, MIN_TIP_ANGLE, OVERHANG_ANGLE,
                                      STABILITY_MARGIN,
                                      bed_fit, choose_orientations, pack_plates,
-                                     rotation_down, support_area)
+                                     rotation_down, support_area,
+                                     support_volume, hole_walls)
 
 DOWN = np.array([0.0, 0.0, -1.0])
 
@@ -193,6 +194,44 @@ def test_overhang_underside_needs_support():
     assert support_area(tee[0] @ rot.T, tee[1], rot @ DOWN) == pytest.approx(2 * 15 * depth)
 
 
+def test_support_volume_is_the_column_under_each_overhang():
+    """The Gamma's arm (20 x depth) is 30 mm over the bed: the support under it is the
+    column 20 x depth x 30; the T's two arms 40 mm up: 2 x 15 x depth x 40.  Upside down,
+    none."""
+    depth = 15.0
+    gamma = upright_prism([(0, 0), (10, 0), (10, 30), (30, 30), (30, 40), (0, 40)], depth)
+    assert support_volume(*gamma, DOWN) == pytest.approx(20 * depth * 30)
+    assert support_volume(*gamma, -DOWN) == pytest.approx(0.0)
+    tee = upright_prism([(-5, 0), (5, 0), (5, 40), (20, 40), (20, 50), (-20, 50), (-20, 40),
+                         (-5, 40)], depth)
+    assert support_volume(*tee, DOWN) == pytest.approx(2 * 15 * depth * 40)
+    # a flat 2 mm deep lowers the columns by 2 mm
+    assert support_volume(*tee, DOWN, flat_depth=2.0) == pytest.approx(2 * 15 * depth * 38)
+
+
+def test_hole_walls_are_left_out_of_the_support():
+    """A tube lying on its side (outer radius 10, bore radius 4, along x): the bore's roof
+    faces down, so it counts as support, unless the bore is named as a hole (its roof gets
+    a teardrop when printed); the tube's own underside still counts."""
+    n = 64
+    v, t = cylinder(10.0, 30.0, n)
+    bore, tb = cylinder(4.0, 30.0, n)
+    # the bore as a second, inward-facing surface (its end caps stand vertical once turned)
+    t = np.vstack([t, tb[:, ::-1] + len(v)])
+    v = np.vstack([v, bore])
+    turn = rotation_about_y(math.radians(90.0))
+    v = v @ turn.T
+    axis_start, axis_end = turn @ np.array([0.0, 0.0, 0.0]), turn @ np.array([0.0, 0.0, 30.0])
+    walls = hole_walls(v, t, [(axis_start, axis_end, 4.0)])
+    assert walls.sum() > 0
+    with_bore = support_area(v, t, DOWN)
+    without = support_area(v, t, DOWN, exclude=walls)
+    # the bore's roof: the quarter of its wall within 45 degrees of the top
+    roof = 2 * math.pi * 4.0 * 30.0 / 4
+    assert with_bore - without == pytest.approx(roof, rel=0.08)
+    assert without > 0.0          # the tube's underside is not a hole wall
+
+
 @pytest.mark.parametrize("tilt", [30.0, 60.0])
 def test_overhang_angle_threshold(tilt):
     """A box a x b x c tilted about y: its bottom (a x b) faces down at `tilt` from the
@@ -219,27 +258,27 @@ def test_flat_depth_takes_the_flat_off_the_support():
 
 def assert_orientations_valid(orientations, vertices, triangles, bore_axes=()):
     """Every orientation stands (base and stability) and reports its own support, vertical
-    bores and tip angle; the list is ordered by more vertical bores, then tilting
-    MIN_TIP_ANGLE before tipping, then less support."""
+    bores and tip angle; the list is ordered by tilting MIN_TIP_ANGLE before tipping, then
+    less support volume (rounded to 1 mm^3), then a shallower flat."""
     assert orientations
     for o in orientations:
         assert np.linalg.norm(o.down) == pytest.approx(1.0)
         assert o.base_area >= MIN_BASE_AREA and o.stability >= STABILITY_MARGIN
         assert o.support_area == pytest.approx(support_area(vertices, triangles, o.down,
                                                             o.flat_depth))
+        assert o.support_volume == pytest.approx(support_volume(vertices, triangles, o.down,
+                                                                o.flat_depth))
+        assert o.support_volume >= 0.0
         vertical = sum(abs(float(np.asarray(a) @ o.down)) / np.linalg.norm(a)
                        > math.cos(math.radians(0.5)) for a in bore_axes)
         assert o.vertical_bores == vertical
         np.testing.assert_allclose(o.rotation() @ o.down, DOWN, atol=1e-12)
         assert 0.0 < o.tip_angle <= 90.0
     for first, second in zip(orientations, orientations[1:]):
-        assert first.vertical_bores >= second.vertical_bores
-        if first.vertical_bores != second.vertical_bores:
-            continue
         sturdy = (first.tip_angle >= MIN_TIP_ANGLE, second.tip_angle >= MIN_TIP_ANGLE)
         assert sturdy[0] >= sturdy[1]
         if sturdy[0] == sturdy[1]:
-            assert first.support_area <= second.support_area + 0.05 + 1e-9   # rounded to 0.1
+            assert round(first.support_volume) <= round(second.support_volume)
 
 
 def test_cylinder_stands_on_an_end_with_its_bore_vertical():
