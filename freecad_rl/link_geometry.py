@@ -107,9 +107,9 @@ def _teardrop(start, end, radius, up, limit):
 
 
 def _slot_down(start, end, radius, half):
-    """The slot under a lying pocket (start, end, radius) down through the bed plane of
-    `half` (a bodies.PrintHalf), or None when the pocket keeps MIN_WALL over the bed: a
-    pocket wider than that would leave a thin wedge between itself and the flat."""
+    """The slot under a hole (start, end, radius) straight down through the bed plane of
+    `half` (a bodies.PrintHalf), or None when the hole keeps MIN_WALL over the bed: a hole
+    wider than that would leave a thin wedge between itself and the flat."""
     if radius + MIN_WALL <= half.flat:
         return None
     axis = (end - start) / np.linalg.norm(end - start)

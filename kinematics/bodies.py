@@ -103,6 +103,8 @@ LAP_LENGTH = 16.0
 LAP_SCREW_OFFSET = 4.0
 LAP_HUB_GAP = 1.0
 LAP_ENGAGEMENT = 1.2
+#: Thickness (mm, two layers) of the sacrificial membranes over the lap screws' holes.
+MEMBRANE = 0.4
 #: Smallest sine of the angle between the arm and a hub axis for which a half lies on a flat
 #: along both (smaller: the link is printed in one piece).
 MIN_SPLIT_SINE = 0.2
@@ -359,12 +361,16 @@ class LinkLayout:
             (on_next(nxt.hub_first[0] - nxt.toward * BORE_OVERRUN),
              on_next(nxt.hub_first[1] + nxt.toward * BORE_OVERRUN), hw.bore_radius)]
         # the arm's ends: on the axes, sunk into the hubs as far as the arm needs to stay
-        # joined to its hub round the pocket's channel
+        # joined to its hub round the channel past the end face
         ends = (on_own(dim.cp0), on_next(dim.cp1))
-        depth_own = _knuckle_depth(ends[1] - ends[0], z * own.toward,
-                                   _Hardware.pocket_radius(hw.head_pocket), dim.arm_radius)
-        depth_next = _knuckle_depth(ends[0] - ends[1], -u * nxt.toward,
-                                    _Hardware.pocket_radius(hw.catch_pocket), dim.arm_radius)
+        channel_own = max(_Hardware.pocket_radius(hw.head_pocket),
+                          self.knuckle_radius + CHANNEL_GAP)
+        channel_next = max(_Hardware.pocket_radius(hw.catch_pocket),
+                           self.knuckle_radius + CHANNEL_GAP)
+        depth_own = _knuckle_depth(ends[1] - ends[0], z * own.toward, channel_own,
+                                   dim.arm_radius)
+        depth_next = _knuckle_depth(ends[0] - ends[1], -u * nxt.toward, channel_next,
+                                    dim.arm_radius)
         self.knuckles = (on_own(dim.cp0 - own.toward * min(depth_own, own.hub_length / 2)),
                          on_next(dim.cp1 + nxt.toward * min(depth_next, nxt.hub_length / 2)))
         self.arm = (self.knuckles[0], self.knuckles[1], dim.arm_radius)
@@ -384,11 +390,8 @@ class LinkLayout:
         # past the end faces the channels are wider than the arm's capsule: the
         # arm's end (on the axis at the face) is cut away there entirely, not hollowed
         # into a thin crown round a narrower channel
-        self.channels = [
-            (on_own(own.hub_second[0]), self.pockets[0][1],
-             max(_Hardware.pocket_radius(hw.head_pocket), self.knuckle_radius + CHANNEL_GAP)),
-            (on_next(nxt.hub_first[0]), self.pockets[1][1],
-             max(_Hardware.pocket_radius(hw.catch_pocket), self.knuckle_radius + CHANNEL_GAP))]
+        self.channels = [(on_own(own.hub_second[0]), self.pockets[0][1], channel_own),
+                         (on_next(nxt.hub_first[0]), self.pockets[1][1], channel_next)]
         self.split, self.split_reason = _split(self, dim, hw, z, u)
         self.trap_corner = (None if self.split is None or dim.joint_style == "pin"
                             else self.split.halves[1].horizontal(u))
@@ -443,7 +446,8 @@ class PrintHalf:
 class LapScrew:
     """One screw across the lap (mm, the link's frame): point (on the arm's axis, in the lap
     plane), axis (unit, from the head to the nut: the lap's normal), hole (start, end,
-    radius) through both halves, counterbore (floor, outer, radius) in the "own" half,
+    radius) through both halves (closed by a MEMBRANE under the counterbore's and the trap's
+    floors), counterbore (floor, outer, radius) in the "own" half,
     trap (floor, outer, across flats) in the "next" half with a corner on `corner`, head
     (outer face, inner face, radius), nut (outer face, inner face, across flats), length
     (nominal, mm), engagement (mm of thread in the nut)."""
@@ -457,7 +461,11 @@ class LapScrew:
         nut_in = nut_out - iso["nut_height"]
         self.head = (point - axis * head_out, point - axis * head_in, iso["head_diameter"] / 2)
         self.nut = (point + axis * nut_out, point + axis * nut_in, iso["nut_width"])
-        self.hole = (point - axis * reach, point + axis * reach, iso["hole"] / 2)
+        # sacrificial membranes: the hole stops MEMBRANE short of the counterbore's and the
+        # trap's floors, so that those print as whole faces (a floor ring round a hole
+        # gets support); the screw (or a drill) goes through them at assembly
+        self.hole = (point - axis * (head_in - MEMBRANE), point + axis * (nut_in - MEMBRANE),
+                     iso["hole"] / 2)
         self.counterbore = (point - axis * head_in, point - axis * reach,
                             iso["counterbore"] / 2)
         self.trap = (point + axis * nut_in, point + axis * reach, iso["nut_width"] + 2 * c)
