@@ -12,11 +12,13 @@ mechanism of `motion` (or of `job`) if given, else on the document's only (or se
 import csv
 import math
 import os
+from concurrent.futures import ThreadPoolExecutor, TimeoutError as FutureTimeout
 
 import FreeCAD as App
 import Mesh
 
-from kinematics.bodies import PHYSICAL_DEFAULTS, LinkLayout
+from kinematics.bodies import PHYSICAL_DEFAULTS
+from kinematics.slicer import find_slicer, slice_stl
 
 from .mechanism_document import BED_DEFAULTS, current_mechanism
 from .printing import prepare_print
@@ -24,6 +26,7 @@ from .writing import prepare_folder, write_file
 
 __all__ = ["export_mechanism", "MechanismExport", "prepare_folder", "export_stl",
            "export_step", "export_plates", "export_parts_list", "export_design_csv",
+           "slice_parts",
            "placed_mesh", "placed_shape", "PLATE_FORMATS"]
 
 #: File formats of the plates.
@@ -70,6 +73,7 @@ def export_plates(doc, folder, file_format="3mf", job=None, motion=None):
         path = os.path.join(folder, f"plate_{number}.{file_format}")
         paths.append(write_file(path, lambda tmp, ms=meshes: _write_plate(ms, tmp,
                                                                           file_format)))
+    job.plate_files = [os.path.basename(p) for p in paths]
     return paths
 
 
@@ -106,23 +110,77 @@ def _write_plate(meshes, path, file_format):
 
 
 PARTS_LIST_COLUMNS = ("part", "kind", "count", "plate", "size_x_mm", "size_y_mm",
-                      "size_z_mm", "base_mm2", "support_mm2", "vertical_bores",
-                      "volume_cm3", "pla_g")
+                      "size_z_mm", "base_mm2", "volume_cm3", "pla_solid_g", "estimate",
+                      "print_time_min", "filament_g", "support_g", "support_mm2",
+                      "snap_strain_pct", "push_in_N", "orientation")
+
+#: What the estimate columns of the parts list come from.
+SLICER_ESTIMATE = "PrusaSlicer"
+OWN_ESTIMATE = "our estimate (prusa-slicer is not installed)"
+
+
+def slice_parts(job, folder, progress=None):
+    """Slice every part's STL in `folder` (written by export_stl) and every plate file
+    with PrusaSlicer (kinematics.slicer, two at a time) and keep the results: part.slice
+    and job.plate_slices (SliceResult or None per plate).  Returns False (and slices
+    nothing) when prusa-slicer is not installed.  progress(fraction, text) as for
+    export_mechanism.  SlicerError when the slicer fails on a part."""
+    if find_slicer() is None:
+        return False
+    jobs = [(part, os.path.join(folder, f"{part.label}.stl")) for part in job.parts]
+    plates = [os.path.join(folder, name) for name in job.plate_files]
+    done = [0]
+    total = len(jobs) + len(plates)
+
+    def run(path):
+        result = slice_stl(path)
+        done[0] += 1
+        return result
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        futures = [pool.submit(run, path) for _, path in jobs]
+        plate_futures = [pool.submit(run, path) for path in plates]
+        for future in futures + plate_futures:
+            while True:
+                try:
+                    future.result(timeout=0.5)
+                    break
+                except FutureTimeout:
+                    if progress is not None and progress(done[0] / max(total, 1),
+                                                         "slicing") is False:
+                        for f in futures + plate_futures:
+                            f.cancel()
+                        raise RuntimeError("cancelled") from None
+        for (part, _), future in zip(jobs, futures):
+            part.slice = future.result()
+        job.plate_slices = [future.result() for future in plate_futures]
+    return True
 
 
 def export_parts_list(doc, folder, job=None, motion=None):
-    """Write parts.csv and parts.txt: every printed part (size as printed, base, support
-    area, vertical bores, volume, grams of PLA printed solid, plate) and the hardware to
-    buy for screw joints; returns the two paths."""
+    """Write parts.csv and parts.txt: every printed part (size as printed, base, volume,
+    grams of PLA printed solid, plate, why it is printed so; the slicer's print time,
+    filament and support where slice_parts ran, else our support area; a pin's snap
+    strain and push-in force), the plates' estimates and the hardware to buy; returns the
+    two paths."""
     job = _job(doc, job, motion)
     folder = prepare_folder(folder)
+    sliced = any(part.slice is not None for part in job.parts)
     rows = []
     for k, part in enumerate(job.parts):
         plate = job.plate_of(k)
+        cut = part.slice
         rows.append([part.label, part.kind, 1, plate if plate else "none (too large)"]
                     + [f"{v:.1f}" for v in part.size]
-                    + [f"{part.base_area:.0f}", f"{part.support_area:.0f}",
-                       part.vertical_bores, f"{part.volume / 1000:.2f}", f"{part.mass:.1f}"])
+                    + [f"{part.base_area:.0f}", f"{part.volume / 1000:.2f}",
+                       f"{part.mass:.1f}", SLICER_ESTIMATE if cut else OWN_ESTIMATE,
+                       f"{cut.print_time_s / 60:.1f}" if cut and cut.print_time_s else "",
+                       f"{cut.filament_g:.2f}" if cut else "",
+                       f"{cut.support_g:.2f}" if cut else "",
+                       f"{part.support_area:.0f}",
+                       f"{100 * part.snap.strain:.2f}" if part.snap else "",
+                       f"{part.snap.insertion_force:.1f}" if part.snap else "",
+                       part.reason])
     for text, count in job.hardware:
         rows.append([text, "hardware", count] + [""] * (len(PARTS_LIST_COLUMNS) - 3))
 
@@ -133,21 +191,33 @@ def export_parts_list(doc, folder, job=None, motion=None):
             writer.writerows(rows)
 
     bed = " x ".join(f"{v:g}" for v in job.bed)
-    lines = [f"Parts list of {doc.Label} (bed {bed} mm, {len(job.plates)} plate(s))", ""]
+    source = (f"estimates by {SLICER_ESTIMATE} (0.4 mm nozzle, 0.2 mm layers, 15 % infill, "
+              "PLA, automatic supports)" if sliced else OWN_ESTIMATE)
+    lines = [f"Parts list of {doc.Label} (bed {bed} mm, {len(job.plates)} plate(s); "
+             f"{source})", ""]
     lines += [part.text() + (f", plate {job.plate_of(k)}" if job.plate_of(k) else "")
               for k, part in enumerate(job.parts)]
-    lying = [p for p in job.parts if p.kind == "link" and p.vertical_bores < 2]
-    if lying:
-        bore = 2 * LinkLayout(lying[0].source.Proxy.dimensions(lying[0].source)).bores[0][2]
-        lines += ["", f"Bores that print lying ({', '.join(p.label for p in lying)}) come out "
-                  f"slightly oval: run a {bore:g} mm drill through them by hand."]
+    if sliced and job.plate_slices:
+        lines += [""] + [f"Plate {k}: {cut.text()}" for k, cut in
+                         enumerate(job.plate_slices, start=1) if cut is not None]
+    lines += ["", "Why each part is printed so:"]
+    lines += [f"  {part.label}: {part.reason}" for part in job.parts]
+    if any(p.half for p in job.parts):
+        lines += ["", "The lap screws' holes are closed by a 0.4 mm membrane under each "
+                  "counterbore and nut trap (so that those print without support): push a "
+                  "2.4 mm drill or the screw through it."]
     if job.hardware:
         lines += ["", "Hardware:"] + [f"  {count} x {text}" for text, count in job.hardware]
     if job.warnings:
         lines += ["", "Warnings:"] + [f"  {w}" for w in job.warnings]
     total = sum(p.mass for p in job.parts)
-    lines += ["", f"Total: {len(job.parts)} printed parts, {total:.0f} g PLA printed solid "
-              "(less with infill)."]
+    if sliced:
+        grams = sum(p.slice.filament_g for p in job.parts)
+        lines += ["", f"Total: {len(job.parts)} printed parts, {grams:.0f} g of filament "
+                  f"({SLICER_ESTIMATE}), {total:.0f} g if printed solid."]
+    else:
+        lines += ["", f"Total: {len(job.parts)} printed parts, {total:.0f} g PLA printed "
+                  "solid (less with infill)."]
 
     def write_text(tmp):
         with open(tmp, "w", encoding="utf-8") as fh:
@@ -198,10 +268,11 @@ class MechanismExport:
 
 
 def export_mechanism(doc, folder, plates=True, plate_format="3mf", progress=None,
-                     motion=None):
+                     motion=None, slicer=True):
     """Everything to print the mechanism, into `folder`: one STL and one STEP per printed
     part (print orientation), with plates=True the plates (plate_<k>.3mf or .stl), the
-    parts list (parts.csv, parts.txt) and the design table (design.csv).  progress(fraction,
+    parts list (parts.csv, parts.txt: with PrusaSlicer's estimates when it is installed
+    and `slicer`, see slice_parts) and the design table (design.csv).  progress(fraction,
     text) as for printing.prepare_print (return False to cancel).  Returns a
     MechanismExport; its warnings name the parts that do not fit the bed."""
     motion, _, _ = current_mechanism(doc, motion)
@@ -218,8 +289,12 @@ def export_mechanism(doc, folder, plates=True, plate_format="3mf", progress=None
     step(0.75, "writing STEP files")
     paths += export_step(doc, folder, job)
     if plates:
-        step(0.85, "laying out the plates")
+        step(0.8, "laying out the plates")
         paths += export_plates(doc, folder, plate_format, job)
+    if slicer:
+        step(0.85, "slicing with PrusaSlicer")
+        slice_parts(job, folder, None if progress is None
+                    else lambda f, t: progress(0.85 + 0.14 * f, t))
     paths += export_parts_list(doc, folder, job)
     paths.append(export_design_csv(doc, os.path.join(folder, "design.csv"), job.motion))
     step(1.0, "done")

@@ -229,7 +229,8 @@ def link_solid(dim):
     layout = LinkLayout(dim)
     if layout.split is not None:
         first, second = half_solids(dim)
-        return _one_solid(_clean(first.fuse(second)), "link")
+        # no removeSplitter here: on the lap's shared faces it can leave an invalid solid
+        return _one_solid(first.fuse(second), "link")
     # knuckles a little wider than the arm: equal radii would make the sphere and the
     # cylinder tangent along a circle, which OCC's booleans handle badly
     parts = [_cylinder(*layout.hub_next)]

@@ -16,12 +16,13 @@ import MeshPart
 import Part
 from scipy.spatial import ConvexHull
 
-from kinematics.bodies import LinkLayout, SCREWS
-from kinematics.print_layout import (MIN_BASE_AREA, STABILITY_MARGIN, bed_fit,
-                                     choose_orientations, pack_plates, smallest_footprint)
+from kinematics.bodies import LAP_SCREW, PRINT_SLOPE, SCREWS, LinkLayout
+from kinematics.print_layout import (MIN_BASE_AREA, STABILITY_MARGIN, Orientation, bed_fit,
+                                     choose_orientations, pack_plates, rotation_down,
+                                     smallest_footprint, support_area, support_volume)
 
 from .clearance_doc import physical_parts as _physical_parts, printed_parts
-from .link_geometry import teardrop_roofs
+from .link_geometry import half_solids, teardrop_roofs
 from .mechanism_document import (BED_DEFAULTS, PIN_TYPE, current_mechanism, joint_pins,
                                  mechanism_parts)
 from .proxies import proxy_type
@@ -92,28 +93,20 @@ def _bore_axes(obj):
 
 
 def _holes(obj):
-    """(start, end, radius) of a link's bores and pockets (the circle round a hex trap)."""
+    """(start, end, radius) of a link's bores, pockets (the circle round a hex trap) and
+    channels."""
     if proxy_type(obj) == PIN_TYPE:
         return []
     layout = LinkLayout(obj.Proxy.dimensions(obj))
-    return list(layout.bores) + [(floor, outer, size if kind == "round" else size / math.sqrt(3))
-                                 for floor, outer, kind, size in layout.pockets]
-
-
-def _candidates(obj, vertices, triangles, com):
-    """Orientations to try, best first: a printed pin lies on its flat (slot vertical); a
-    link stands where the least support is left once its holes have teardrop roofs."""
-    if proxy_type(obj) == PIN_TYPE:
-        return choose_orientations(vertices, triangles, com,
-                                   directions=[pin_layout(obj).print_down()])
-    return choose_orientations(vertices, triangles, com, _bore_axes(obj), holes=_holes(obj))
+    return (list(layout.bores) + list(layout.channels)
+            + [(floor, outer, size if kind == "round" else size / math.sqrt(3))
+               for floor, outer, kind, size in layout.pockets])
 
 
 def _with_roofs(obj, shape, rotation):
-    """The link's local solid with the teardrop roofs of its print orientation (rotation:
-    the part's frame to the bed's), or the solid unchanged when they would split it."""
-    if proxy_type(obj) == PIN_TYPE:
-        return shape
+    """A one-piece link's local solid with the teardrop roofs of its print orientation
+    (rotation: the part's frame to the bed's), or the solid unchanged when they would split
+    it."""
     up = np.asarray(rotation, dtype=float).T @ np.array([0.0, 0.0, 1.0])
     prisms = teardrop_roofs(obj.Proxy.dimensions(obj), up)
     if not prisms:
@@ -147,21 +140,37 @@ def _base_check(shape, com):
     return sum(f.Area for f in faces), inside
 
 
+#: Why a part is printed the way it is (PrintPart.reason).
+REASON_HALF = ("lies on its flat, hub and arm horizontal: bores and pockets get teardrop "
+               "roofs, the arm a keel, every surface slopes at least {slope:g} deg or faces "
+               "up (printed in two halves joined by a screwed lap: no orientation of the "
+               "whole link prints without support)")
+REASON_PIN = ("lies on its flat with the slot vertical: no support, the layers run along "
+              "the pin and the prongs bend in their plane")
+REASON_ONE_PIECE = ("one piece ({why}): the stable orientation with the least support of "
+                    "{count} tried")
+
+
 class PrintPart:
-    """A printed part ready for the bed: label, source (the document object), shape (a copy
+    """A printed part ready for the bed: label, source (the document object), half (None,
+    or "a" / "b": the half of a split link that holds joint i / joint i+1), shape (a copy
     in print orientation: on z = 0, turned about z to fit the bed, footprint centred on
     x = y = 0), kind ("link" or "pin"), mesh (its STL mesh, print_mesh), orientation
-    (kinematics.print_layout.Orientation), base_area (mm^2, exact), size (x, y, z mm, of the
-    mesh: OCC's BoundBox is loose), volume (mm^3), fits (the bed), vertical_bores,
-    support_area (mm^2)."""
+    (kinematics.print_layout.Orientation), reason (text: why it is printed so), base_area
+    (mm^2, exact), size (x, y, z mm, of the mesh: OCC's BoundBox is loose), volume (mm^3),
+    fits (the bed), vertical_bores, support_area (mm^2, our mesh estimate), snap (the
+    kinematics.snap_fit.SnapFit of a printed pin, else None) and slice (the
+    kinematics.slicer.SliceResult once export sliced it, else None)."""
 
-    def __init__(self, source, shape, mesh, orientation, base_area, fits):
-        self.label = source.Label
+    def __init__(self, source, shape, mesh, orientation, base_area, fits, reason, half=None):
+        self.label = source.Label + (half or "")
         self.source = source
+        self.half = half
         self.kind = "pin" if proxy_type(source) == PIN_TYPE else "link"
         self.shape = shape
         self.mesh = mesh
         self.orientation = orientation
+        self.reason = reason
         self.base_area = float(base_area)
         box = mesh.BoundBox
         self.size = (box.XLength, box.YLength, box.ZLength)
@@ -169,6 +178,8 @@ class PrintPart:
         self.fits = bool(fits)
         self.vertical_bores = orientation.vertical_bores
         self.support_area = orientation.support_area
+        self.snap = pin_layout(source).snap if self.kind == "pin" else None
+        self.slice = None
 
     @property
     def mass(self):
@@ -177,10 +188,14 @@ class PrintPart:
 
     def text(self):
         x, y, z = self.size
+        if self.slice is not None:
+            estimate = f"PrusaSlicer: {self.slice.text()}"
+        else:
+            estimate = (f"our estimate: support {self.support_area:.0f} mm^2, "
+                        f"{self.mass:.1f} g PLA solid")
+        snap = f", {self.snap.text()}" if self.snap is not None else ""
         return (f"{self.label}: {x:.0f} x {y:.0f} x {z:.0f} mm, base {self.base_area:.0f} "
-                f"mm^2, {self.vertical_bores} vertical bore(s), support "
-                f"{self.support_area:.0f} mm^2, {self.mass:.1f} g PLA"
-                + ("" if self.fits else ", DOES NOT FIT THE BED"))
+                f"mm^2, {estimate}{snap}" + ("" if self.fits else ", DOES NOT FIT THE BED"))
 
 
 def print_mesh(shape, label):
@@ -193,48 +208,90 @@ def print_mesh(shape, label):
     return mesh
 
 
-def prepare_part(obj, bed):
-    """PrintPart of one printed link or pin (see PrintPart); ValueError when it has no
-    stable orientation on a flat base of MIN_BASE_AREA."""
-    if not obj.isValid() or obj.Shape.isNull():
-        raise ValueError(f"{obj.Label} is not valid (see the report view)")
-    local = obj.Shape.copy()
-    local.Placement = App.Placement()      # the part in its link's DH frame
+def _stand(local, rotation, level):
+    """A copy of `local` turned by `rotation` (3 x 3, the part's frame to the bed's) and
+    moved down by `level`, then onto its base faces at z = 0 if it has some."""
+    turn = App.Rotation(_matrix(rotation))
+    shape = local.copy()
+    shape.rotate(App.Vector(0, 0, 0), turn.Axis, math.degrees(turn.Angle))  # rigid
+    shape.translate(App.Vector(0, 0, -level))
+    base = _base_faces(shape)
+    if base:
+        shape.translate(App.Vector(0, 0, -min(f.CenterOfMass.z for f in base)))
+    return shape
+
+
+def _searched(obj, local, why):
+    """(shape on the bed, Orientation, base area, reason) of a one-piece link or a pin:
+    the first of its candidate orientations that stands stably on the exact solid."""
     # on a copy: a triangulation left on `local` would be reused, mixed with finer ones
     vertices, triangles = _mesh_arrays(local.copy(), ORIENTATION_DEFLECTION)
     com = _center_of_mass(local)
-    for orientation in _candidates(obj, vertices, triangles, com):
+    if proxy_type(obj) == PIN_TYPE:
+        candidates = choose_orientations(vertices, triangles, com,
+                                         directions=[pin_layout(obj).print_down()])
+    else:
+        candidates = choose_orientations(vertices, triangles, com, _bore_axes(obj),
+                                         holes=_holes(obj))
+    for orientation in candidates:
         rotation = orientation.rotation()
         # the mesh's vertices lie on the surface: its lowest is the solid's to within the
         # mesh accuracy, which every flat depth but 0 exceeds (OCC's BoundBox is looser)
         level = float((vertices @ rotation.T)[:, 2].min()) + orientation.flat_depth
-        turn = App.Rotation(_matrix(rotation))
-        shape = _with_roofs(obj, local.copy(), rotation)
+        part = local if proxy_type(obj) == PIN_TYPE else _with_roofs(obj, local.copy(),
+                                                                     rotation)
         if orientation.flat_depth > 0:
             # the flat is cut in the part's own frame (OCC meshes a boolean of the turned
             # solid badly): keep what lies above `level` once turned
-            box = local.BoundBox
+            turn = App.Rotation(_matrix(rotation))
+            box = part.BoundBox
             size = 2 * box.DiagonalLength + 10
             keep = Part.makeBox(size, size, size, App.Vector(-size / 2, -size / 2, level))
             centre = turn.multVec(box.Center)
             keep.translate(App.Vector(centre.x, centre.y, 0))
             keep.rotate(App.Vector(0, 0, 0), turn.Axis, -math.degrees(turn.Angle))
-            solids = shape.common(keep).Solids
+            solids = part.common(keep).Solids
             if len(solids) != 1:
                 continue
-            shape = solids[0]
-        shape.rotate(App.Vector(0, 0, 0), turn.Axis, math.degrees(turn.Angle))  # rigid
-        shape.translate(App.Vector(0, 0, -level))
-        base = _base_faces(shape)
-        if base:
-            shape.translate(App.Vector(0, 0, -min(f.CenterOfMass.z for f in base)))
+            part = solids[0]
+        shape = _stand(part, rotation, level)
         area, inside = _base_check(shape, _center_of_mass(shape))
         if area >= MIN_BASE_AREA and inside >= STABILITY_MARGIN:
-            break
-    else:
-        raise ValueError(f"{obj.Label}: no orientation stands stably on a flat base of "
-                         f"{MIN_BASE_AREA:g} mm^2")
-    mesh = print_mesh(shape, obj.Label)
+            reason = (REASON_PIN if proxy_type(obj) == PIN_TYPE
+                      else REASON_ONE_PIECE.format(why=why, count=len(candidates)))
+            return shape, orientation, area, reason
+    raise ValueError(f"{obj.Label}: no orientation stands stably on a flat base of "
+                     f"{MIN_BASE_AREA:g} mm^2")
+
+
+def _halves(obj):
+    """[(half letter, shape on the bed, Orientation, base area)] of a split link: each half
+    lies on its own flat (kinematics.bodies.SplitLayout), no search needed."""
+    dim = obj.Proxy.dimensions(obj)
+    layout = LinkLayout(dim)
+    out = []
+    for letter, solid, half in zip("ab", half_solids(dim), layout.split.halves):
+        rotation = rotation_down(half.down())
+        level = float(rotation[2] @ half.bed_point())
+        shape = _stand(solid, rotation, level)
+        area, inside = _base_check(shape, _center_of_mass(shape))
+        if area < MIN_BASE_AREA or inside < STABILITY_MARGIN:
+            raise ValueError(f"{obj.Label}{letter}: its flat ({area:.0f} mm^2, centre of "
+                             f"mass {inside:.1f} mm inside) does not hold it stably")
+        vertices, triangles = _mesh_arrays(shape.copy(), ORIENTATION_DEFLECTION)
+        down = np.array([0.0, 0.0, -1.0])
+        orientation = Orientation(half.down(), 0.0, area, inside,
+                                  support_area(vertices, triangles, down), 0,
+                                  support_volume=support_volume(vertices, triangles, down))
+        out.append((letter, shape, orientation, area))
+    return out
+
+
+def _finish(obj, shape, orientation, area, bed, reason, half=None):
+    """The PrintPart of a part standing on the bed: meshed, turned about z to fit the bed
+    in the least room, its footprint centred on x = y = 0."""
+    label = obj.Label + (half or "")
+    mesh = print_mesh(shape, label)
     # the mesh's vertices lie on the surface, its edges within STL_LINEAR_DEFLECTION of it
     slack = 2 * STL_LINEAR_DEFLECTION
     footprint = np.array([[p.x, p.y] for p in mesh.Topology[0]])
@@ -250,34 +307,72 @@ def prepare_part(obj, bed):
     centre = App.Vector(-(box.XMin + box.XMax) / 2, -(box.YMin + box.YMax) / 2, 0)
     shape.translate(centre)
     mesh.translate(centre.x, centre.y, 0.0)
-    return PrintPart(obj, shape, mesh, orientation, area, fits)
+    return PrintPart(obj, shape, mesh, orientation, area, fits, reason, half)
+
+
+def prepare_part(obj, bed):
+    """The PrintParts of one printed link or pin (see PrintPart): two for a link printed in
+    halves, else one; ValueError when a part has no stable orientation on a flat base of
+    MIN_BASE_AREA."""
+    if not obj.isValid() or obj.Shape.isNull():
+        raise ValueError(f"{obj.Label} is not valid (see the report view)")
+    if proxy_type(obj) != PIN_TYPE:
+        layout = LinkLayout(obj.Proxy.dimensions(obj))
+        if layout.split is not None:
+            reason = REASON_HALF.format(slope=PRINT_SLOPE)
+            return [_finish(obj, shape, orientation, area, bed, reason, letter)
+                    for letter, shape, orientation, area in _halves(obj)]
+        why = layout.split_reason
+    else:
+        why = None
+    local = obj.Shape.copy()
+    local.Placement = App.Placement()      # the part in its link's DH frame
+    shape, orientation, area, reason = _searched(obj, local, why)
+    return [_finish(obj, shape, orientation, area, bed, reason)]
 
 
 def hardware_list(doc, motion=None):
-    """What to buy for screw joints: a list of (description, count); empty for pins."""
+    """What to buy: a list of (description, count): the screws and nuts of screw joints
+    and the lap screws that join the halves of split links (kinematics.bodies.LAP_SCREW,
+    two per link)."""
     counts = {}
+
+    def add(text, count=1):
+        counts[text] = counts.get(text, 0) + count
+
     for pin in joint_pins(doc, motion):
         style = pin.JointStyle
         if style not in SCREWS:
             continue
         length = pin_layout(pin).length
-        for text in (f"socket head cap screw ISO 4762 {style} x {length:g} mm",
-                     f"hexagon nut ISO 4032 {style}"):
-            counts[text] = counts.get(text, 0) + 1
+        add(f"socket head cap screw ISO 4762 {style} x {length:g} mm")
+        add(f"hexagon nut ISO 4032 {style}")
+    _, links, _ = mechanism_parts(doc, motion)
+    for link in links:
+        split = LinkLayout(link.Proxy.dimensions(link)).split
+        if split is None:
+            continue
+        for screw in split.lap.screws:
+            add(f"socket head cap screw ISO 4762 {LAP_SCREW['name']} x {screw.length:g} mm")
+            add(f"hexagon nut ISO 4032 {LAP_SCREW['name']}")
     return sorted(counts.items())
 
 
 class PrintJob:
     """Everything printed for a mechanism: motion (its Motion driver), parts (PrintPart,
     links then pins), bed (mm), plates (lists of (part index, x, y, turned) from
-    print_layout.pack_plates, parts that fit the bed only), hardware (hardware_list) and
-    warnings (text, one per problem)."""
+    print_layout.pack_plates, parts that fit the bed only), hardware (hardware_list),
+    plate_files (names, once export_plates wrote them), plate_slices (PrusaSlicer's
+    results per plate, once export.slice_parts ran) and warnings (text, one per
+    problem)."""
 
     def __init__(self, motion, parts, bed, hardware):
         self.motion = motion
         self.parts = parts
         self.bed = bed
         self.hardware = hardware
+        self.plate_files = []       # written by export.export_plates
+        self.plate_slices = []      # export.slice_parts: a SliceResult per plate
         self.warnings = []
         for p in parts:
             if not p.fits:
@@ -312,7 +407,7 @@ def prepare_print(doc, progress=None, motion=None):
                                              f"orienting {obj.Label}") is False:
             raise RuntimeError("cancelled")
         try:
-            parts.append(prepare_part(obj, bed))
+            parts.extend(prepare_part(obj, bed))
         except Part.OCCError as exc:
             raise ValueError(f"{obj.Label}: OCC failed to orient it for printing "
                              f"({freecad_error_text(exc)})") from None
