@@ -79,6 +79,15 @@ def _section_prism(outline, start, end, x, y):
     return face.extrude(_vector(end) - _vector(start))
 
 
+def _channel(start, end, half_width, across):
+    """A channel past an end face (bodies.LinkLayout.channels): a square prism of
+    `half_width` round the axis from start to end, two sides square to `across`."""
+    axis = (end - start) / np.linalg.norm(end - start)
+    h = half_width
+    return _section_prism([(-h, -h), (h, -h), (h, h), (-h, h)], start, end, across,
+                          np.cross(axis, across))
+
+
 def _teardrop(start, end, radius, up, limit):
     """The roof prism of a round hole (start, end, radius) printed with `up` up, or None
     when the hole is within TEARDROP_TILT of vertical: the hole's two tangent planes that
@@ -127,7 +136,7 @@ def teardrop_roofs(dim, up):
     and the pin still bears on the round lower part of the hole."""
     layout = LinkLayout(dim)
     limit = dim.hub_radius - MIN_WALL
-    holes = list(layout.bores) + list(layout.channels) + [
+    holes = list(layout.bores) + [channel[:3] for channel in layout.channels] + [
         (floor, outer, size if kind == "round" else size / math.sqrt(3))
         for floor, outer, kind, size in layout.pockets]
     prisms = [_teardrop(start, end, radius, np.asarray(up, dtype=float), limit)
@@ -197,13 +206,13 @@ def half_solids(dim):
         corner = layout.trap_corner if k == 1 else None
         pocket_radius = pocket_size if kind == "round" else pocket_size / math.sqrt(3)
         body = _cylinder(*hub).fuse(_arm_piece(dim, half))
-        channel = layout.channels[k]
+        # the channel past the face needs no roof: the half's only material there is the
+        # arm, horizontal and narrower than the channel
         holes = [_cylinder(*bore), _pocket(floor, outer, kind, pocket_size, corner),
-                 _cylinder(*channel), _bed_cut(half, size), _lap_cut(layout, half)]
+                 _channel(*layout.channels[k]), _bed_cut(half, size), _lap_cut(layout, half)]
         holes += [_teardrop(bore[0], bore[1], bore[2], half.up, limit),
                   _teardrop(floor, outer, pocket_radius, half.up, limit),
-                  _slot_down(floor, outer, pocket_radius, half),
-                  _teardrop(*channel, half.up, math.inf), _slot_down(*channel, half)]
+                  _slot_down(floor, outer, pocket_radius, half)]
         for screw in layout.split.lap.screws:
             holes.append(_cylinder(*screw.hole))
             holes.append(_teardrop(screw.hole[0], screw.hole[1], screw.hole[2], half.up,
@@ -241,7 +250,7 @@ def link_solid(dim):
     holes = [_cylinder(*bore) for bore in layout.bores]
     holes += [_pocket(*pocket, layout.trap_corner if k == 1 else None)
               for k, pocket in enumerate(layout.pockets)]
-    holes += [_cylinder(*channel) for channel in layout.channels]
+    holes += [_channel(*channel) for channel in layout.channels]
     body = _cylinder(*layout.hub_own).fuse(parts).cut(holes[0].fuse(holes[1:]))
     return _one_solid(_clean(body), "link")
 
@@ -270,14 +279,13 @@ def pin_solid(dim):
         length = float(((tip - inner) ** 2).sum()) ** 0.5
         slot = _oriented_box((width, across, length), inner - x * (width / 2) - y * (across / 2),
                              x, y, axis)
-        # the flat it lies on to print: everything beyond pin.flat on the side of -y
+        # the flat it lies on to print, and the same on top: all beyond pin.flat along y
         head = pin.head[0]
         span = pin.overall_length() + 2.0
-        below = _oriented_box((across, pin.radius + 1.0, span),
-                              head - axis * 1.0 - x * (across / 2) - y * (pin.radius + 1.0
-                                                                          + pin.flat),
-                              x, y, axis)
-        return _one_solid(_clean(body.cut(slot.fuse(below))), "pin")
+        flats = [_oriented_box((across, pin.radius + 1.0, span),
+                               head - axis * 1.0 - x * (across / 2) + y * offset, x, y, axis)
+                 for offset in (-(pin.radius + 1.0 + pin.flat), pin.flat)]
+        return _one_solid(_clean(body.cut(slot.fuse(flats))), "pin")
     screw = _one_solid(_cylinder(*pin.head).fuse(_cylinder(*pin.shaft)), "screw")
     outer, inner, _ = pin.nut
     nut = _hex_prism(*pin.nut, pin.trap_corner).cut(_cylinder(outer, inner, pin.shaft[2]))

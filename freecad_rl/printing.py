@@ -29,8 +29,8 @@ from .proxies import proxy_type
 from .workflow import _quantity
 from .writing import freecad_error_text
 
-__all__ = ["PrintPart", "PrintJob", "prepare_print", "bed_size", "hardware_list", "joint_axis",
-           "explode_pins", "assembly_instructions", "insertion_angles", "pin_layout",
+__all__ = ["PrintPart", "PrintJob", "prepare_print", "print_frame", "bed_size",
+           "hardware_list", "joint_axis", "explode_pins", "assembly_instructions", "insertion_angles", "pin_layout",
            "print_mesh", "PLA_DENSITY", "STL_LINEAR_DEFLECTION"]
 
 #: Largest distance (mm) of the STL triangles from the exact surface.
@@ -98,7 +98,7 @@ def _holes(obj):
     if proxy_type(obj) == PIN_TYPE:
         return []
     layout = LinkLayout(obj.Proxy.dimensions(obj))
-    return (list(layout.bores) + list(layout.channels)
+    return (list(layout.bores) + [channel[:3] for channel in layout.channels]
             + [(floor, outer, size if kind == "round" else size / math.sqrt(3))
                for floor, outer, kind, size in layout.pockets])
 
@@ -310,6 +310,13 @@ def _finish(obj, shape, orientation, area, bed, reason, half=None):
     return PrintPart(obj, shape, mesh, orientation, area, fits, reason, half)
 
 
+def print_frame(part):
+    """App.Placement from the part's own frame (its link's DH frame) to its print
+    orientation (part.shape, part.mesh): every step of the preparation moves the shape
+    rigidly, so the shape's Placement holds them all."""
+    return App.Placement(part.shape.Placement)
+
+
 def prepare_part(obj, bed):
     """The PrintParts of one printed link or pin (see PrintPart): two for a link printed in
     halves, else one; ValueError when a part has no stable orientation on a flat base of
@@ -462,6 +469,14 @@ def assembly_instructions(doc, motion=None):
                      f"Link(j) with the counterbore; press the nut into the trap, push the "
                      f"screw in from the counterbore, tighten until the joint turns freely "
                      f"without axial play.")
+    split = [link for link in links if LinkLayout(link.Proxy.dimensions(link)).split]
+    if split:
+        name = LAP_SCREW["name"]
+        lines += ["", f"First join the halves of each link ({', '.join(l.Label for l in split)}"
+                  f"): push a {LAP_SCREW['hole']:g} mm drill (or the screw) through the 0.4 mm "
+                  f"membranes of the two lap holes, press an {name} nut into each hexagonal "
+                  f"trap of the b half, lay the laps together and drive two {name} screws "
+                  f"from the counterbores of the a half."]
     lines.append("")
     clear = insertion_angles(doc, motion=motion)
     order = list(range(1, n)) + [0]

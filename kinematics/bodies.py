@@ -52,6 +52,7 @@ __all__ = ["LinkDimensions", "PhysicalParameters", "PHYSICAL_DEFAULTS", "JOINT_S
            "link_dimensions", "screw_length", "MIN_WALL", "KNUCKLE_FACTOR", "BORE_OVERRUN",
            "MIN_BORE_LENGTH", "MAX_LENGTH", "MIN_FEATURE", "PIN_FLAT_ANGLE", "pin_flat",
            "PrintHalf", "LapJoint", "LapScrew", "SplitLayout", "LAP_SCREW", "LAP_LENGTH",
+           "LAP_MIN_LENGTH",
            "KEEL_LIMIT", "PRINT_SLOPE", "CHANNEL_GAP"]
 
 #: Largest length (mm, either sign) of any dimension: 10 m.  Beyond it OCC's booleans slow
@@ -73,21 +74,22 @@ BORE_OVERRUN = 0.5
 MIN_BORE_LENGTH = 1.0
 #: The snap tip of a pin (mm): the lip's cylindrical part, the whole tip (lip and lead-in
 #: cone), how much thinner than the pin the cone ends, and the shortest slot (from the
-#: lip's inner face to the slot's root; longer where the strain needs it, see
-#: kinematics.snap_fit).  The slot's width is snap_fit.required_slot_width.
+#: lip's inner face to the slot's root: with the default cells the strain is then 1.0 % and
+#: the push-in force under 20 N; longer where the strain needs it, see kinematics.snap_fit).  The slot's width is snap_fit.required_slot_width.
 SNAP_LIP_LENGTH = 0.8
 SNAP_TIP_LENGTH = 2.4
 SNAP_LEAD_IN = 0.4
-SNAP_SLOT_LENGTH = 8.0
+SNAP_SLOT_LENGTH = 12.0
 #: The least slope (degrees from the horizontal) of a downward-facing surface of a printed
 #: part.  Measured: PrusaSlicer 2.5's automatic supports (threshold 0, 0.2 mm layers) take
 #: some faces at exactly 45 degrees (teardrop roofs, keels), none at 50.
 PRINT_SLOPE = 50.0
 #: A printed pin lies on a flat along its axis, pin_radius * cos(PIN_FLAT_ANGLE) from the
-#: axis (degrees), with the slot between its prongs vertical.  What is left of a round
-#: section of radius rho >= pin_radius under the axis then slopes at least PIN_FLAT_ANGLE
-#: from the horizontal (its normal is acos(f / rho) from straight down), and the head's
-#: and lip's faces across the axis stand vertical: nothing needs support.
+#: axis (degrees), with the same flat on top and the slot between its prongs vertical.
+#: What is left of a round section of radius rho >= pin_radius under the axis then slopes
+#: at least PIN_FLAT_ANGLE from the horizontal (its normal is acos(f / rho) from straight
+#: down), and the head's and lip's faces across the axis stand vertical: nothing needs
+#: support; the slot's edges meet the flats square (no knife edges).
 PIN_FLAT_ANGLE = PRINT_SLOPE
 
 #: A link whose arm is long enough is printed as two halves, each lying on a flat parallel
@@ -97,17 +99,16 @@ PIN_FLAT_ANGLE = PRINT_SLOPE
 #: in hexagonal traps of the other.
 LAP_SCREW = {"name": "M2", "thread": 2.0, "hole": 2.4, "head_diameter": 3.8,
              "head_height": 2.0, "counterbore": 4.4, "nut_width": 4.0, "nut_height": 1.6}
-#: The lap's length along the arm (mm), the screws' distance either side of its middle, the
-#: room between the lap and a hub, the least thread a lap screw has in its nut.
+#: The lap's length along the arm (mm; shorter down to LAP_MIN_LENGTH where the arm is
+#: short, the screws a quarter of it either side of its middle: 6 mm apart keep a wall
+#: between an M2 nut trap and the next), the room between the lap and a hub, the least
+#: thread a lap screw has in its nut.
 LAP_LENGTH = 16.0
-LAP_SCREW_OFFSET = 4.0
+LAP_MIN_LENGTH = 12.0
 LAP_HUB_GAP = 1.0
 LAP_ENGAGEMENT = 1.2
 #: Thickness (mm, two layers) of the sacrificial membranes over the lap screws' holes.
 MEMBRANE = 0.4
-#: Smallest sine of the angle between the arm and a hub axis for which a half lies on a flat
-#: along both (smaller: the link is printed in one piece).
-MIN_SPLIT_SINE = 0.2
 
 #: Joint styles: a printed pin, or a metric screw and nut.
 JOINT_STYLES = ("pin", "M3", "M4")
@@ -270,7 +271,7 @@ def check_dimensions(dim):
         if dim.snap_lip <= dim.clearance:
             raise ValueError(f"snap_lip ({dim.snap_lip:g} mm) must exceed the clearance "
                              f"({dim.clearance:g} mm), or the lip cannot catch")
-        slot = required_slot_width(hw.catch_radius, hw.bore_radius)
+        slot = required_slot_width(hw.catch_radius, hw.bore_radius, pin_flat(dim.pin_radius))
         if dim.pin_radius - slot / 2 < MIN_WALL:
             raise ValueError(f"snap_lip ({dim.snap_lip:g} mm) needs a slot of {slot:.2f} mm "
                              f"to pass the bore, which leaves prongs thinner than "
@@ -327,8 +328,10 @@ class LinkLayout:
     floor out past the end face, kind "round" (size its radius) or "hex" (size across flats,
     a corner towards the x axis of the pocket's frame, see `pocket_frame`).  knuckles: the two
     sphere centres (the ends of the arm, on the joint axes inside the hubs), knuckle_radius
-    their radius; arm (start, end, radius); channels (start, end, radius): round holes
-    from each end face out along the pocket, CHANNEL_GAP wider than the arm's capsule.  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets -
+    their radius; arm (start, end, radius); channels (start, end, half width, across):
+    square holes from each end face out along the pocket, CHANNEL_GAP wider (each way) than
+    the arm's capsule, two sides square to `across` (the arm's direction seen along the
+    axis).  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets -
     channels (from the end face out); split (a SplitLayout, or None with split_reason saying why) how it is
     printed; trap_corner the direction of a corner of the nut trap (None: pocket_frame's).
     pin: the PinLayout of joint i+1, which this link carries.
@@ -390,8 +393,13 @@ class LinkLayout:
         # past the end faces the channels are wider than the arm's capsule: the
         # arm's end (on the axis at the face) is cut away there entirely, not hollowed
         # into a thin crown round a narrower channel
-        self.channels = [(on_own(own.hub_second[0]), self.pockets[0][1], channel_own),
-                         (on_next(nxt.hub_first[0]), self.pockets[1][1], channel_next)]
+        # square in section, two sides across the arm: the arm's piece past the face is cut
+        # square, with no thin wedge where a round channel would graze the arm's sides
+        self.channels = [
+            (on_own(own.hub_second[0]), self.pockets[0][1], channel_own,
+             _across(self.knuckles[1] - self.knuckles[0], z)),
+            (on_next(nxt.hub_first[0]), self.pockets[1][1], channel_next,
+             _across(self.knuckles[0] - self.knuckles[1], u))]
         self.split, self.split_reason = _split(self, dim, hw, z, u)
         self.trap_corner = (None if self.split is None or dim.joint_style == "pin"
                             else self.split.halves[1].horizontal(u))
@@ -519,6 +527,16 @@ def _keel_limit(slope_deg, capsule_factor):
 KEEL_LIMIT = _keel_limit(PRINT_SLOPE, KNUCKLE_FACTOR)
 
 
+def _across(direction, axis):
+    """Unit vector square to `axis` nearest to `direction` (any if they are parallel)."""
+    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    v = np.asarray(direction, dtype=float)
+    v = v - axis * float(v @ axis)
+    if np.linalg.norm(v) < 1e-9:
+        v = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+    return v / np.linalg.norm(v)
+
+
 def _hub_reach(hub, knuckle, direction):
     """How far (mm) along `direction` from `knuckle` a hub (outer, inner, radius) reaches."""
     outer, inner, radius = hub
@@ -535,11 +553,15 @@ def _split(layout, dim, hw, z, u):
     if length < 1e-9:
         return None, "the arm has no length"
     a = arm / length
-    n_own, n_next = np.cross(z, a), np.cross(u, a)
-    if min(np.linalg.norm(n_own), np.linalg.norm(n_next)) < MIN_SPLIT_SINE:
-        return None, "the arm runs nearly along a joint axis"
-    n_own /= np.linalg.norm(n_own)
-    n_next /= np.linalg.norm(n_next)
+
+    def across(axis):
+        """Unit normal of the plane of `axis` and the arm (any, if they are parallel)."""
+        n = np.cross(axis, a)
+        if np.linalg.norm(n) < 1e-9:
+            n = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+        return n / np.linalg.norm(n)
+
+    n_own, n_next = across(z), across(u)
     if float(n_own @ n_next) < 0.0:
         n_next = -n_next
     flat = (min(KEEL_LIMIT * dim.arm_radius,
@@ -549,9 +571,10 @@ def _split(layout, dim, hw, z, u):
                       f"{flat:.2f} mm under the axis")
     start = _hub_reach(layout.hub_own, k_own, a) + LAP_HUB_GAP
     end = length - _hub_reach(layout.hub_next, k_next, -a) - LAP_HUB_GAP
-    if end - start < LAP_LENGTH:
+    lap_length = min(LAP_LENGTH, end - start)
+    if lap_length < LAP_MIN_LENGTH:
         return None, (f"the arm leaves {max(0.0, end - start):.1f} mm between the hubs, "
-                      f"less than the {LAP_LENGTH:g} mm lap")
+                      f"less than the {LAP_MIN_LENGTH:g} mm a lap needs")
     centre = k_own + a * ((start + end) / 2)
     normal = n_own - n_next
     if np.linalg.norm(normal) < 1e-3:
@@ -568,13 +591,13 @@ def _split(layout, dim, hw, z, u):
                and -head_in + n - nut_in >= LAP_ENGAGEMENT]
     if not fitting:
         return None, f"no standard M2 screw fits the lap of a {dim.arm_radius:g} mm arm"
-    halves = (PrintHalf("own", n_own, flat, k_own, (k_own, centre + a * (LAP_LENGTH / 2)), -1),
-              PrintHalf("next", n_next, flat, k_next, (centre - a * (LAP_LENGTH / 2), k_next),
+    halves = (PrintHalf("own", n_own, flat, k_own, (k_own, centre + a * (lap_length / 2)), -1),
+              PrintHalf("next", n_next, flat, k_next, (centre - a * (lap_length / 2), k_next),
                         +1))
     corner = halves[1].horizontal(normal)
     screws = [LapScrew(centre + a * offset, normal, corner, cap + 1.0, fitting[-1], head_out,
-                       nut_out) for offset in (-LAP_SCREW_OFFSET, LAP_SCREW_OFFSET)]
-    return SplitLayout(halves, LapJoint(centre, a, normal, LAP_LENGTH, screws)), None
+                       nut_out) for offset in (-lap_length / 4, lap_length / 4)]
+    return SplitLayout(halves, LapJoint(centre, a, normal, lap_length, screws)), None
 
 
 def _knuckle_depth(arm, outward, channel_radius, arm_radius):
@@ -625,9 +648,9 @@ class PinLayout:
     head to the lip, lip (start, end, radius) the snap lip's cylinder, lead_in (start, end,
     start radius, end radius) the cone to the tip, slot (inner end, tip, width): the slot that
     splits the tip, across the pocket frame's x; flat (mm from the axis, towards
-    print_down()): the pin is cut flat there to lie on the bed; snap the snap_fit.SnapFit of
-    its tip.  The solid is head + shaft + lip + lead_in - slot - the side of the flat away
-    from the axis.  Screw styles ("M3", "M4"): head, shaft (the screw, to its tail), nut (outer
+    print_down()): the pin is cut flat there to lie on the bed, and as far the other way;
+    snap the snap_fit.SnapFit of its tip.  The solid is head + shaft + lip + lead_in - slot
+    - what lies farther than `flat` from the axis along print_down().  Screw styles ("M3", "M4"): head, shaft (the screw, to its tail), nut (outer
     face, inner face, width across flats; corner on the pocket frame's x), length (the
     screw's nominal length, mm).
     """
@@ -646,8 +669,8 @@ class PinLayout:
             self.lip = (on_axis(catch_in), on_axis(lip_end), hw.catch_radius)
             self.lead_in = (on_axis(lip_end), on_axis(catch_out), hw.catch_radius,
                             hw.shaft_radius - SNAP_LEAD_IN)
-            width = required_slot_width(hw.catch_radius, hw.bore_radius)
             self.flat = pin_flat(hw.shaft_radius)
+            width = required_slot_width(hw.catch_radius, hw.bore_radius, self.flat)
             lever = max(SNAP_SLOT_LENGTH, required_lever(hw.shaft_radius, hw.catch_radius,
                                                          hw.bore_radius, width, self.flat))
             slot_length = min(lever + hw.catch_height, abs(head_in - catch_out) / 2)

@@ -45,6 +45,37 @@ def _html_lines(lines):
                        for text, color in lines)
 
 
+
+#: Columns of the parts list after an export, and their tooltips.
+PART_COLUMNS = ["Part", "Size x \N{MULTIPLICATION SIGN} y \N{MULTIPLICATION SIGN} z (mm)",
+                "Print time", "Filament", "Support", "Plate"]
+PART_COLUMN_TIPS = ["The printed part (a and b: the two halves of a link); hover for why it "
+                    "is printed so",
+                    "Its size as it lies on the bed",
+                    "PrusaSlicer's estimate (0.4 mm nozzle, 0.2 mm layers, 15 % infill); "
+                    "\N{EM DASH} when prusa-slicer is not installed",
+                    "Grams of filament (PrusaSlicer), or of PLA printed solid (our estimate)",
+                    "Grams of support material (PrusaSlicer), or the area that needs support "
+                    "(our estimate)",
+                    "The plate it is laid out on"]
+
+
+def part_row(job, k):
+    """The texts of the parts list row of job.parts[k] (PART_COLUMNS)."""
+    part = job.parts[k]
+    x, y, z = part.size
+    plate = job.plate_of(k)
+    cut = part.slice
+    times = "\N{MULTIPLICATION SIGN}"
+    if cut is not None:
+        minutes = f"{cut.print_time_s / 60:.0f} min" if cut.print_time_s else "\N{EM DASH}"
+        estimate = [minutes, f"{cut.filament_g:.1f} g", f"{cut.support_g:.1f} g"]
+    else:
+        estimate = ["\N{EM DASH}", f"{part.mass:.1f} g solid",
+                    f"{part.support_area:.0f} mm\N{SUPERSCRIPT TWO}"]
+    return ([part.label, f"{x:.1f} {times} {y:.1f} {times} {z:.1f}"] + estimate
+            + [str(plate) if plate else "none (too large)"])
+
 class ExportPanel(LongWorkPanel):
     """Export for printing: joint style (Design cell joint_style: printed pins, M3 or M4
     screws), the printer's bed (cells bed_x, bed_y, bed_z), plates (on/off, 3MF or STL), the
@@ -129,13 +160,10 @@ class ExportPanel(LongWorkPanel):
         self.status.setSizePolicy(QtGui.QSizePolicy.Ignored, QtGui.QSizePolicy.Preferred)
         self.status.setMinimumWidth(120)
         self.parts = QtGui.QTreeWidget()
-        self.parts.setColumnCount(5)
-        times = "\N{MULTIPLICATION SIGN}"
-        self.parts.setHeaderLabels(["Part", f"Size x {times} y {times} z (mm)",
-                                    "Support (mm\N{SUPERSCRIPT TWO})", "Vertical bores",
-                                    "Plate"])
-        self.parts.headerItem().setToolTip(2, "Area that needs support material")
-        self.parts.headerItem().setToolTip(3, "Bores printed upright (round and accurate)")
+        self.parts.setColumnCount(len(PART_COLUMNS))
+        self.parts.setHeaderLabels(PART_COLUMNS)
+        for col, tip in enumerate(PART_COLUMN_TIPS):
+            self.parts.headerItem().setToolTip(col, tip)
         self.parts.setRootIsDecorated(False)
         self.parts.setAlternatingRowColors(True)
         self.parts.setUniformRowHeights(True)
@@ -381,21 +409,15 @@ class ExportPanel(LongWorkPanel):
         self.parts.clear()
         right = int(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter)
         for k, part in enumerate(job.parts):
-            x, y, z = part.size
-            plate = job.plate_of(k)
-            item = QtGui.QTreeWidgetItem([
-                part.label,
-                f"{x:.1f} \N{MULTIPLICATION SIGN} {y:.1f} \N{MULTIPLICATION SIGN} {z:.1f}",
-                f"{part.support_area:.0f}", str(part.vertical_bores),
-                str(plate) if plate else "none (too large)"])
-            item.setToolTip(0, part.text())
-            for col in (1, 2, 3, 4):
+            item = QtGui.QTreeWidgetItem(part_row(job, k))
+            item.setToolTip(0, f"{part.text()}\n{part.reason}")
+            for col in range(1, len(PART_COLUMNS)):
                 item.setTextAlignment(col, right)
-            if not plate:
-                for col in range(5):
+            if not job.plate_of(k):
+                for col in range(len(PART_COLUMNS)):
                     item.setForeground(col, QtGui.QBrush(QtGui.QColor(WARNING_COLOR)))
             self.parts.addTopLevelItem(item)
-        for col in range(5):
+        for col in range(len(PART_COLUMNS)):
             self.parts.resizeColumnToContents(col)
         if job.hardware:
             self.hardware.setText("Hardware to buy:\n" + "\n".join(

@@ -29,6 +29,7 @@ import Part
 
 import freecad_rl
 from freecad_rl.export import placed_shape
+from freecad_rl.printing import pin_layout, print_frame
 from kinematics.bodies import SCREW_LENGTHS, LinkLayout, pocket_frame
 from paper import (BENNETT_DEMO_SCALE, SIX_R_DEMO_SCALE, bennett_mechanism,
                    six_r_mechanism)
@@ -271,10 +272,15 @@ def test_pins_pass_through_both_bores_with_the_clearance(prototype):
             assert _common(beyond, pin) < NO_OVERLAP, f"{where}: the pin is too thick"
             rim = joint.tube(pin_radius - 0.01, pin_radius, start, end)
             assert _common(rim, pin) > 0.5 * rim.Volume, f"{where}: the pin is too thin"
-        # the pin runs the whole length through both bores
+        # the pin runs the whole length through both bores: every section across the axis
+        # has at least the two prongs' area (it lies on a flat and is split at its tip)
         ends = [s for pair in (joint.first_bore(), joint.second_bore()) for s in pair]
-        shaft = joint.cylinder(pin_radius - 0.05, min(ends), max(ends))
-        assert _common(shaft, pin) > 0.9 * shaft.Volume, joint.index
+        prongs = 2 * pin_layout(joint.pin).snap.prong.area
+        for at in np.linspace(min(ends) + 0.05, max(ends) - 0.05, 12):
+            section = pin.slice(_vec(joint.direction),
+                                float((joint.point + at * joint.direction) @ joint.direction))
+            area = sum(Part.Face(wire).Area for wire in section)
+            assert area > 0.98 * prongs, (joint.index, at)
 
 
 # --- 4, 5: STL files and plates ------------------------------------------------------------
@@ -300,16 +306,27 @@ def _center_of_mass(shape):
     return sum((_arr(s.CenterOfMass) * s.Volume for s in solids), np.zeros(3)) / total
 
 
+def _print_labels(objects):
+    """The labels of the printed parts of document objects: a link whose layout splits is
+    printed as its halves a and b (kinematics.bodies.SplitLayout)."""
+    out = []
+    for obj in objects:
+        split = (obj in _links(obj.Document)
+                 and LinkLayout(obj.Proxy.dimensions(obj)).split is not None)
+        out += [obj.Label + "a", obj.Label + "b"] if split else [obj.Label]
+    return out
+
+
 def test_stl_files_stand_stably_on_the_bed(prototype, print_job, tmp_path):
     doc, motion = prototype
     job = print_job
     printed = freecad_rl.printed_parts(doc)
-    assert [p.label for p in job.parts] == [o.Label for o in printed]
+    assert [p.label for p in job.parts] == _print_labels(printed)
     bed = (_cell_mm(doc, "bed_x"), _cell_mm(doc, "bed_y"), _cell_mm(doc, "bed_z"))
     paths = freecad_rl.export_stl(doc, str(tmp_path), job)
-    assert [os.path.basename(p) for p in paths] == [f"{o.Label}.stl" for o in printed]
-    head_radius = _cell_mm(doc, "pin_head_radius")
-    for part, obj, path in zip(job.parts, printed, paths):
+    assert [os.path.basename(p) for p in paths] == [f"{label}.stl"
+                                                    for label in _print_labels(printed)]
+    for part, path in zip(job.parts, paths):
         mesh = Mesh.Mesh(path)
         assert mesh.CountFacets > 100, part.label
         assert mesh.isSolid() and not mesh.hasNonManifolds(), part.label
@@ -337,14 +354,22 @@ def test_stl_files_stand_stably_on_the_bed(prototype, print_job, tmp_path):
         for size, length, room in zip(part.size, (box.XLength, box.YLength, box.ZLength),
                                       bed):
             assert length - 0.05 <= size <= room, part.label
-        if obj in freecad_rl.joint_pins(doc):
-            assert part.vertical_bores == 1, part.label
-            # on its head: a full disc of the head's radius round the pin's vertical axis
-            assert area[base].sum() == pytest.approx(math.pi * head_radius ** 2, rel=0.01)
-            centre = foot.mean(axis=0)
-            assert np.linalg.norm(foot - centre, axis=1).max() == pytest.approx(
-                head_radius, abs=0.02), part.label
-            assert np.linalg.norm(centre - com[:2]) < 0.05, part.label
+        if part.kind == "pin":
+            # lying on its flat: the axis horizontal, the slot vertical, the base as wide as
+            # the head cut at the flat, as long as the pin
+            layout = pin_layout(part.source)
+            _, direction = layout.axis()
+            turn = print_frame(part).Rotation
+            axis = _arr(turn.multVec(_vec(direction)))
+            assert abs(axis[2]) < 1e-9, part.label
+            _, x, _ = pocket_frame(layout.slot[0], layout.slot[1])
+            assert abs(_arr(turn.multVec(_vec(x)))[2]) < 1e-9, part.label   # slot vertical
+            across = np.cross([0.0, 0.0, 1.0], axis)
+            width = np.ptp(foot @ across[:2])
+            head = layout.head[2]
+            assert width == pytest.approx(2 * math.sqrt(head ** 2 - layout.flat ** 2),
+                                          abs=0.05), part.label
+            assert np.ptp(foot @ axis[:2]) > 0.9 * layout.overall_length(), part.label
 
 
 def test_print_part_size_is_the_parts_extent(prototype, print_job):
@@ -364,7 +389,7 @@ def test_plates_keep_the_parts_apart_inside_the_bed(prototype, print_job, tmp_pa
     assert len(paths) == len(job.plates) >= 1
     placed_indices = [k for plate in job.plates for k, _, _, _ in plate]
     assert sorted(placed_indices) == list(range(len(job.parts)))  # each exactly once
-    assert len(job.parts) == len(freecad_rl.printed_parts(doc))
+    assert len(job.parts) == len(_print_labels(freecad_rl.printed_parts(doc)))
     for number, (plate, path) in enumerate(zip(job.plates, paths), start=1):
         assert os.path.basename(path) == f"plate_{number}.3mf"
         shapes = [placed_shape(job, k, x, y, turned) for k, x, y, turned in plate]
@@ -413,12 +438,16 @@ def test_m3_screw_joints(prototype):
         assert all(pin.JointStyle == "M3" for pin in pins)
         assert freecad_rl.printed_parts(doc) == list(links)
         job = freecad_rl.prepare_print(doc)
-        assert [p.label for p in job.parts] == [link.Label for link in links]
+        assert [p.label for p in job.parts] == _print_labels(links)
         screws = {text: count for text, count in job.hardware
                   if text.startswith("socket head cap screw ISO 4762 M3 x ")}
         nuts = dict(job.hardware).get("hexagon nut ISO 4032 M3")
         assert sum(screws.values()) == n and nuts == n, job.hardware
-        assert len(job.hardware) == len(screws) + 1, job.hardware
+        # and two M2 lap screws and nuts per split link
+        halves = sum(label.endswith("b") for label in _print_labels(links))
+        laps = {text: count for text, count in job.hardware if " M2" in text}
+        assert sum(laps.values()) == 4 * halves, job.hardware
+        assert len(job.hardware) == len(screws) + 1 + len(laps), job.hardware
         for joint in _joints(doc):
             where = f"joint {joint.index}"
             # a screw and a nut, and they hold the joint: nothing overlaps
@@ -519,7 +548,8 @@ def test_clearance_cell_changes_the_bores(prototype):
         for link, volume in zip(links, link_volumes):
             assert link.Shape.Volume < volume - 1.0, link.Label   # wider bores and pockets
         for pin, volume in zip(pins, pin_volumes):
-            assert pin.Shape.Volume == pytest.approx(volume, rel=1e-9), pin.Label
+            # a wider bore needs less of a slot for the lip to pass (kinematics.snap_fit)
+            assert pin.Shape.Volume > volume, pin.Label
         for joint in _joints(doc):
             for link, (start, end) in ((joint.first, joint.first_bore()),
                                        (joint.second, joint.second_bore())):

@@ -889,21 +889,23 @@ def export_command(checks):
 
 
 def _part_rows(panel):
-    return [[panel.parts.topLevelItem(k).text(c) for c in range(5)]
+    return [[panel.parts.topLevelItem(k).text(c) for c in range(6)]
             for k in range(panel.parts.topLevelItemCount())]
 
 
 def _expected_part_rows(result):
-    """The summary rows export_panel expects for a MechanismExport (as in task_panels)."""
+    """The summary rows export_panel expects for a MechanismExport: size, PrusaSlicer's
+    time, filament and support (the slicer is installed), plate."""
     job = result.job
     rows = []
     for k, part in enumerate(job.parts):
         x, y, z = part.size
         plate = job.plate_of(k)
+        cut = part.slice
         rows.append([part.label, f"{x:.1f} \N{MULTIPLICATION SIGN} {y:.1f} "
                      f"\N{MULTIPLICATION SIGN} {z:.1f}",
-                     f"{part.support_area:.0f}", str(part.vertical_bores),
-                     str(plate) if plate else "none (too large)"])
+                     f"{cut.print_time_s / 60:.0f} min", f"{cut.filament_g:.1f} g",
+                     f"{cut.support_g:.1f} g", str(plate) if plate else "none (too large)"])
     return rows
 
 

@@ -475,8 +475,10 @@ def test_valid_cells_pass(valid_cells):
     ({"snap_lip": 0.0}, r"^snap_lip must be positive"),
     ({"pin_head_radius": 3.8}, r"^pin_head_radius \(3\.8 mm\)"),      # pin + clearance + 0.5
     ({"pin_head_radius": 2.0}, r"^pin_head_radius"),
-    ({"hub_radius": 6.05}, r"^hub_radius \(6\.05 mm\) must exceed the widest pocket"),
-    ({"snap_lip": 2.5, "hub_radius": 6.5}, r"^hub_radius"),          # tip pocket 5.8 widest
+    ({"hub_radius": 5.25}, r"^hub_radius \(5\.25 mm\) must exceed the widest pocket"),
+    ({"snap_lip": 1.5, "pin_radius": 5.0, "pin_head_radius": 6.0, "hub_radius": 7.5},
+     r"^hub_radius"),                                                # tip pocket 6.8 widest
+    ({"snap_lip": 2.5}, r"^snap_lip \(2\.5 mm\) needs a slot"),      # prongs too thin
     ({"joint_style": "M4", "hub_radius": 5.15}, r"^hub_radius"),     # hex corners 4.39
     ({"joint_style": "M3", "hub_radius": 4.3}, r"^hub_radius"),      # hex corners 3.52
     ({"clearance": 0.0}, r"^clearance must be positive"),
@@ -503,12 +505,14 @@ def test_bad_cells_are_named(valid_cells, changes, match):
 def test_thresholds_are_where_the_parts_need_them(valid_cells):
     """Just past each limit the cells pass: the limits are those of the parts (pin head
     over the bore plus 0.5 mm, widest pocket plus MIN_WALL, each hub's pocket depth plus
-    play plus MIN_BORE_LENGTH) and not stricter; the pin cells do not matter for screws."""
+    play plus MIN_BORE_LENGTH, a snap slot that leaves MIN_WALL prongs) and not stricter;
+    the pin cells do not matter for screws."""
     c = valid_cells
     for ok in ({"snap_lip": c["clearance"] + 0.01},
                {"pin_head_radius": c["pin_radius"] + c["clearance"] + 0.51},
                {"hub_radius": c["pin_head_radius"] + c["clearance"] + MIN_WALL + 0.01},
-               {"snap_lip": 2.5, "hub_radius": 3 + 2.5 + 0.3 + MIN_WALL + 0.01},
+               {"snap_lip": 1.5, "pin_radius": 5.0, "pin_head_radius": 6.0,
+                "hub_radius": 5 + 1.5 + 0.3 + MIN_WALL + 0.01},
                {"joint_style": "M4", "hub_radius": 7.6 / math.sqrt(3) + MIN_WALL + 0.01},
                {"joint_style": "M3", "hub_radius": 6.1 / math.sqrt(3) + MIN_WALL + 0.01},
                {"joint_style": "M3", "pin_head_radius": 1.0, "snap_lip": 0.1,
