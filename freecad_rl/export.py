@@ -17,7 +17,7 @@ from concurrent.futures import ThreadPoolExecutor, TimeoutError as FutureTimeout
 import FreeCAD as App
 import Mesh
 
-from kinematics.bodies import PHYSICAL_DEFAULTS
+from kinematics.bodies import LAP_SCREW, MEMBRANE, PHYSICAL_DEFAULTS
 from kinematics.slicer import find_slicer, slice_stl
 
 from .mechanism_document import BED_DEFAULTS, current_mechanism
@@ -203,9 +203,9 @@ def export_parts_list(doc, folder, job=None, motion=None):
     lines += ["", "Why each part is printed so:"]
     lines += [f"  {part.label}: {part.reason}" for part in job.parts]
     if any(p.half for p in job.parts):
-        lines += ["", "The lap screws' holes are closed by a 0.4 mm membrane under each "
-                  "counterbore and nut trap (so that those print without support): push a "
-                  "2.4 mm drill or the screw through it."]
+        lines += ["", f"The lap screws' holes are closed by a {MEMBRANE:g} mm membrane at the "
+                  "floor of each head and nut slot (so that those print without support): run a "
+                  f"{LAP_SCREW['hole']:g} mm drill or the screw through it."]
     if job.hardware:
         lines += ["", "Hardware:"] + [f"  {count} x {text}" for text, count in job.hardware]
     if job.warnings:

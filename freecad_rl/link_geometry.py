@@ -20,6 +20,9 @@ from kinematics.bodies import (LinkDimensions, LinkLayout, MIN_WALL, PRINT_SLOPE
 __all__ = ["LinkDimensions", "link_solid", "half_solids", "pin_solid", "teardrop_roofs",
            "check_dimensions", "MIN_WALL", "TEARDROP_TILT"]
 
+#: Width (mm, along the lap face) of the chamfer on the lap face's top edge (_lap_chamfer).
+LAP_CHAMFER = 0.6
+
 #: Holes whose axis is more than this far from vertical (degrees) get a teardrop roof when
 #: printed (teardrop_roofs); a hole nearer vertical has a roof at least 90 minus this
 #: steep.
@@ -79,12 +82,13 @@ def _section_prism(outline, start, end, x, y):
     return face.extrude(_vector(end) - _vector(start))
 
 
-def _channel(start, end, half_width, across):
-    """A channel past an end face (bodies.LinkLayout.channels): a square prism of
-    `half_width` round the axis from start to end, two sides square to `across`."""
+def _channel(start, end, half_width, across, reach):
+    """A channel past an end face (bodies.LinkLayout.channels): a prism of `half_width`
+    round the axis from start to end, two sides square to `across`, the one towards +across
+    `reach` from the axis."""
     axis = (end - start) / np.linalg.norm(end - start)
     h = half_width
-    return _section_prism([(-h, -h), (h, -h), (h, h), (-h, h)], start, end, across,
+    return _section_prism([(-h, -h), (reach, -h), (reach, h), (-h, h)], start, end, across,
                           np.cross(axis, across))
 
 
@@ -117,14 +121,19 @@ def _teardrop(start, end, radius, up, limit):
 
 def _slot_down(start, end, radius, half):
     """The slot under a hole (start, end, radius) straight down through the bed plane of
-    `half` (a bodies.PrintHalf), or None when the hole keeps MIN_WALL over the bed: a hole
-    wider than that would leave a thin wedge between itself and the flat."""
+    `half` (a bodies.PrintHalf), or None when the hole keeps MIN_WALL over the bed.  The
+    slot is as wide as the hole is closer than MIN_WALL to the bed: |x| < sqrt(r^2 -
+    (flat - MIN_WALL)^2) (the whole hole where its bottom is within MIN_WALL of the bed's
+    plane), so the hole leaves no thin wedge over the flat and the bed beside the slot
+    stays whole; the slot's walls meet the hole at 90 degrees plus their angle on it."""
     if radius + MIN_WALL <= half.flat:
         return None
+    over = half.flat - MIN_WALL
+    width = radius if over <= 0.0 else min(radius, math.sqrt(radius * radius - over * over) + 0.05)
     axis = (end - start) / np.linalg.norm(end - start)
     side = half.horizontal(axis)
     depth = half.flat + 1.0
-    return _section_prism([(-radius, 0.0), (radius, 0.0), (radius, -depth), (-radius, -depth)],
+    return _section_prism([(-width, 0.0), (width, 0.0), (width, -depth), (-width, -depth)],
                           start, end, side, half.up)
 
 
@@ -136,7 +145,7 @@ def teardrop_roofs(dim, up):
     and the pin still bears on the round lower part of the hole."""
     layout = LinkLayout(dim)
     limit = dim.hub_radius - MIN_WALL
-    holes = list(layout.bores) + [channel[:3] for channel in layout.channels] + [
+    holes = list(layout.bores) + [channel[:3] for channel in layout.channels if channel] + [
         (floor, outer, size if kind == "round" else size / math.sqrt(3))
         for floor, outer, kind, size in layout.pockets]
     prisms = [_teardrop(start, end, radius, np.asarray(up, dtype=float), limit)
@@ -186,13 +195,88 @@ def _lap_cut(layout, half):
     return _oriented_box((lap.length, big, big), corner, a, across, lap.normal)
 
 
+def _screw_slot(screw, slot):
+    """The box of a lap screw's head or nut slot (bodies.LapScrew): `width` along the arm,
+    through the arm along screw.corner, from the floor outwards."""
+    floor, outer, width = slot
+    axis = (outer - floor) / np.linalg.norm(outer - floor)
+    depth = float(np.linalg.norm(outer - floor))
+    corner = floor - screw.along * (width / 2) - screw.corner * screw.reach
+    return _oriented_box((width, 2 * screw.reach, depth), corner, screw.along, screw.corner,
+                         axis)
+
+
+def _lap_relief(dim, layout, half):
+    """The prism that blunts the edge where `half`'s lap face meets its bed, or None where
+    the lap face leaves through the keel's side instead (an obtuse edge there).
+
+    In the arm's section (s across it, horizontal; u up; the arm's axis at the origin, the
+    bed at u = -flat) the half keeps k.p < 0 in the lap, k = (k_s, k_u) unit, k_u >= 0 (the
+    lap face faces up).  The lap line meets the bed at s0 = k_u flat / k_s at the angle
+    alpha = acos(k_u) < 90 degrees: a wedge, thinner than MIN_WALL within MIN_WALL / tan
+    alpha of its tip.  The prism cuts the wedge off square to the bed that far in, so the
+    half ends there in a face square to the bed MIN_WALL high, then the lap face (the
+    edges 90 and 180 - alpha degrees)."""
+    lap = layout.split.lap
+    a = lap.direction
+    side = half.horizontal(a)
+    kept = -half.keep * lap.normal
+    k_s, k_u = float(kept @ side), float(kept @ half.up)
+    r, flat = dim.arm_radius, half.flat
+    slope = math.radians(PRINT_SLOPE)
+    if flat > r * math.cos(slope):
+        bottom = (r / math.cos(slope) - flat) / math.tan(slope)   # the keel's bottom, each way
+    else:
+        bottom = math.sqrt(max(0.0, r * r - flat * flat))
+    if k_u < 1e-6 or abs(k_s) < 1e-6:
+        return None
+    s0 = k_u * flat / k_s
+    inward = -math.copysign(1.0, k_s)                           # along s into the kept side
+    width = MIN_WALL * k_u / math.sqrt(1.0 - k_u * k_u)
+    s1 = s0 + inward * width
+    if abs(s1) >= bottom:
+        return None        # the lap face stands at least MIN_WALL over the keel's corner
+    top = -k_s * s1 / k_u + 0.5                                 # past the lap line
+    outline = [(s0 - inward, -flat - 1.0), (s1, -flat - 1.0), (s1, top), (s0 - inward, top)]
+    start, end = _lap_span(lap, half)
+    return _section_prism(outline, start, end, side, half.up)
+
+
+def _lap_span(lap, half):
+    """(start, end) along the arm of a prism that cuts `half` over the lap: the lap's
+    length, and on past its end where the half has no arm."""
+    ahead = 1.0 if half.keep < 0 else -1.0
+    ends = sorted([-lap.length / 2 * ahead, (lap.length / 2 + 1.0) * ahead])
+    return lap.centre + lap.direction * ends[0], lap.centre + lap.direction * ends[1]
+
+
+def _lap_chamfer(dim, layout, half):
+    """The prism of a 45-degree chamfer LAP_CHAMFER wide on the edge where `half`'s lap face
+    leaves the round top of the arm.
+
+    The lap plane holds the arm's axis, so it meets the rod square, but the half's section
+    there is a half disc: square to the lap face it is sqrt(2 r e) thin at e from the rim (a
+    ray from the face grazes the rod).  Cut at 45 degrees from r - LAP_CHAMFER on the lap
+    line, the half is at least sqrt(r^2 - (r - LAP_CHAMFER)^2) thick square to the lap face,
+    and the chamfer faces up (it lies between the lap face's normal and the upward line)."""
+    lap = layout.split.lap
+    side = half.horizontal(lap.direction)
+    kept = -half.keep * lap.normal
+    k = np.array([float(kept @ side), float(kept @ half.up)])
+    d = np.array([-k[1], k[0]]) if k[0] > 0 else np.array([k[1], -k[0]])   # up the lap line
+    r, c, far = dim.arm_radius, LAP_CHAMFER, dim.arm_radius
+    start = (r - c) * d
+    outline = [start + 0.5 * k, start, start + far * (d - k), (r + far) * d + 0.5 * k]
+    return _section_prism([tuple(p) for p in outline], *_lap_span(lap, half), side, half.up)
+
+
 def half_solids(dim):
     """The two printed halves of a split link (bodies.LinkLayout.split), one closed solid
     each in the link's frame: (the half with hub_own, the half with hub_next).  Each is its
     hub and its piece of the arm, cut flat on its bed plane, less its bore and pocket (with
     teardrop roofs and, where the pocket is wider than the flat allows, a slot to the bed),
-    its side of the lap and the lap screws' holes (a counterbore in the first half, nut
-    traps in the second).  ValueError for a link printed in one piece."""
+    its side of the lap (its edge on the bed blunted: _lap_relief) and the lap screws'
+    holes and slots (for the heads in the first half, for the nuts in the second).  ValueError for a link printed in one piece."""
     layout = LinkLayout(dim)
     if layout.split is None:
         raise ValueError(f"this link is printed in one piece ({layout.split_reason})")
@@ -209,22 +293,17 @@ def half_solids(dim):
         # the channel past the face needs no roof: the half's only material there is the
         # arm, horizontal and narrower than the channel
         holes = [_cylinder(*bore), _pocket(floor, outer, kind, pocket_size, corner),
-                 _channel(*layout.channels[k]), _bed_cut(half, size), _lap_cut(layout, half)]
+                 _channel(*layout.channels[k]) if layout.channels[k] else None,
+                 _bed_cut(half, size), _lap_cut(layout, half)]
         holes += [_teardrop(bore[0], bore[1], bore[2], half.up, limit),
                   _teardrop(floor, outer, pocket_radius, half.up, limit),
                   _slot_down(floor, outer, pocket_radius, half)]
+        holes += [_lap_relief(dim, layout, half), _lap_chamfer(dim, layout, half)]
         for screw in layout.split.lap.screws:
             holes.append(_cylinder(*screw.hole))
             holes.append(_teardrop(screw.hole[0], screw.hole[1], screw.hole[2], half.up,
                                    math.inf))
-            if k == 0:
-                holes.append(_cylinder(*screw.counterbore))
-                holes.append(_teardrop(*screw.counterbore, half.up, math.inf))
-            else:
-                floor_t, outer_t, flats = screw.trap
-                holes.append(_hex_prism(floor_t, outer_t, flats, screw.corner))
-                holes.append(_teardrop(floor_t, outer_t, flats / math.sqrt(3), half.up,
-                                       math.inf))
+            holes.append(_screw_slot(screw, screw.head_slot if k == 0 else screw.nut_slot))
         holes = [h for h in holes if h is not None]
         solid = body.cut(holes[0].fuse(holes[1:]))
         out.append(_one_solid(_clean(solid), f"half of the link at {half.side} joint"))
@@ -250,7 +329,7 @@ def link_solid(dim):
     holes = [_cylinder(*bore) for bore in layout.bores]
     holes += [_pocket(*pocket, layout.trap_corner if k == 1 else None)
               for k, pocket in enumerate(layout.pockets)]
-    holes += [_channel(*channel) for channel in layout.channels]
+    holes += [_channel(*channel) for channel in layout.channels if channel]
     body = _cylinder(*layout.hub_own).fuse(parts).cut(holes[0].fuse(holes[1:]))
     return _one_solid(_clean(body), "link")
 

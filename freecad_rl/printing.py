@@ -16,7 +16,7 @@ import MeshPart
 import Part
 from scipy.spatial import ConvexHull
 
-from kinematics.bodies import LAP_SCREW, PRINT_SLOPE, SCREWS, LinkLayout
+from kinematics.bodies import LAP_SCREW, MEMBRANE, PRINT_SLOPE, SCREWS, LinkLayout
 from kinematics.print_layout import (MIN_BASE_AREA, STABILITY_MARGIN, Orientation, bed_fit,
                                      choose_orientations, pack_plates, rotation_down,
                                      smallest_footprint, support_area, support_volume)
@@ -34,8 +34,8 @@ __all__ = ["PrintPart", "PrintJob", "prepare_print", "print_frame", "bed_size",
            "print_mesh", "PLA_DENSITY", "STL_LINEAR_DEFLECTION"]
 
 #: Largest distance (mm) of the STL triangles from the exact surface.
-STL_LINEAR_DEFLECTION = 0.02
-STL_ANGULAR_DEFLECTION = 0.2  # radians
+STL_LINEAR_DEFLECTION = 0.01
+STL_ANGULAR_DEFLECTION = 0.1  # radians
 #: Mesh accuracy (mm) of the orientation search (the exported STL is finer).
 ORIENTATION_DEFLECTION = 0.1
 #: How close (mm) to the mesh's lowest point a flat face counts as the base (the mesh's
@@ -98,7 +98,7 @@ def _holes(obj):
     if proxy_type(obj) == PIN_TYPE:
         return []
     layout = LinkLayout(obj.Proxy.dimensions(obj))
-    return (list(layout.bores) + [channel[:3] for channel in layout.channels]
+    return (list(layout.bores) + [channel[:3] for channel in layout.channels if channel]
             + [(floor, outer, size if kind == "round" else size / math.sqrt(3))
                for floor, outer, kind, size in layout.pockets])
 
@@ -387,6 +387,18 @@ class PrintJob:
                 self.warnings.append(
                     f"{p.label} ({x:.0f} x {y:.0f} x {z:.0f} mm) does not fit the "
                     f"{bed[0]:g} x {bed[1]:g} x {bed[2]:g} mm bed in any orientation about z")
+        for p in parts:
+            if p.kind != "link":
+                continue
+            for hub, angle in LinkLayout(p.source.Proxy.dimensions(p.source)).shallow_exits():
+                if p.half in (None, "ab"[hub]):
+                    joint = "its first" if hub == 0 else "its second"
+                    self.warnings.append(
+                        f"{p.label}: the arm leaves the end face of {joint} hub at "
+                        f"{angle:.0f} degrees to the axis, and the pin's channel there cuts "
+                        f"into the arm's root: a thinner neck, and the slicer may add a "
+                        f"little support under it (moving the connection point along that "
+                        f"axis, or a larger hub_radius, avoids it)")
         fitting = [k for k, p in enumerate(parts) if p.fits]
         layout = pack_plates([parts[k].size[:2] for k in fitting], bed[0], bed[1])
         self.plates = [[(fitting[k], x, y, turned) for k, x, y, turned in plate]
@@ -473,10 +485,10 @@ def assembly_instructions(doc, motion=None):
     if split:
         name = LAP_SCREW["name"]
         lines += ["", f"First join the halves of each link ({', '.join(l.Label for l in split)}"
-                  f"): push a {LAP_SCREW['hole']:g} mm drill (or the screw) through the 0.4 mm "
-                  f"membranes of the two lap holes, press an {name} nut into each hexagonal "
-                  f"trap of the b half, lay the laps together and drive two {name} screws "
-                  f"from the counterbores of the a half."]
+                  f"): run a {LAP_SCREW['hole']:g} mm drill (or the screw) through the {MEMBRANE:g} "
+                  f"mm membranes of the two lap holes, slide an {name} nut into each slot "
+                  f"across the arm of the b half, lay the laps together and drive two {name} "
+                  f"screws from the slots of the a half."]
     lines.append("")
     clear = insertion_angles(doc, motion=motion)
     order = list(range(1, n)) + [0]

@@ -33,7 +33,9 @@ joint axis: at the hub's end face when the arm leaves sideways or inward, sunk i
 when it leaves outward, as deep as it must to stay joined to the hub round the pocket's
 channel (_knuckle_depth; at most half the hub).  The
 pockets continue outward as channels along the axis as far as the link reaches, cutting
-through whatever of the arm is in the way, so that every pin goes in straight.
+through whatever of the arm is in the way, so that every pin goes in straight (a printed
+pin's tip pocket under an arm that leaves its face outward has none: the tip stops at the
+face).
 
 Positions along the axes (signed, mm): on axis i, link i's connection point is at z = cp0,
 link i-1's at z = cp1_prev - d (d = d_i); on axis i+1, measured from (a, 0, 0), link i's is at
@@ -53,7 +55,7 @@ __all__ = ["LinkDimensions", "PhysicalParameters", "PHYSICAL_DEFAULTS", "JOINT_S
            "MIN_BORE_LENGTH", "MAX_LENGTH", "MIN_FEATURE", "PIN_FLAT_ANGLE", "pin_flat",
            "PrintHalf", "LapJoint", "LapScrew", "SplitLayout", "LAP_SCREW", "LAP_LENGTH",
            "LAP_MIN_LENGTH",
-           "KEEL_LIMIT", "PRINT_SLOPE", "CHANNEL_GAP"]
+           "KEEL_LIMIT", "PRINT_SLOPE", "CHANNEL_GAP", "MEMBRANE", "SHALLOW_EXIT"]
 
 #: Largest length (mm, either sign) of any dimension: 10 m.  Beyond it OCC's booleans slow
 #: to a halt (and no printer prints it).
@@ -66,6 +68,12 @@ MIN_FEATURE = 0.05
 MIN_WALL = 0.8
 #: Radius of the spheres at the arm's ends, relative to the arm radius.
 KNUCKLE_FACTOR = 1.15
+#: An arm that leaves the end face of a hub with a channel at less than this angle (degrees)
+#: to the axis has its root cut by the channel (LinkLayout.shallow_exits).
+SHALLOW_EXIT = 65.0
+#: A channel past an end face reaches towards an arm that leaves sideways or inward at most
+#: this many times its half width (_channel_reach).
+REACH_LIMIT = 4.0
 #: How much wider (mm) than the arm's capsule the channels past the hubs' end faces are.
 CHANNEL_GAP = 0.3
 #: How far (mm) a bore runs past the faces it cuts through, so that it cuts cleanly.
@@ -95,20 +103,24 @@ PIN_FLAT_ANGLE = PRINT_SLOPE
 #: A link whose arm is long enough is printed as two halves, each lying on a flat parallel
 #: to its hub's axis and to the arm (LinkLayout.split).  They are joined by a lap in the
 #: middle of the arm held by two screws across it: ISO 4762 socket head cap screws M2 in
-#: ISO 273 medium clearance holes, heads in DIN 974-1 counterbores of one half, ISO 4032 nuts
-#: in hexagonal traps of the other.
+#: ISO 273 medium clearance holes, heads in slots as wide as DIN 974-1 counterbores in one
+#: half, ISO 4032 nuts in slots in the other (LapScrew).
 LAP_SCREW = {"name": "M2", "thread": 2.0, "hole": 2.4, "head_diameter": 3.8,
              "head_height": 2.0, "counterbore": 4.4, "nut_width": 4.0, "nut_height": 1.6}
 #: The lap's length along the arm (mm; shorter down to LAP_MIN_LENGTH where the arm is
 #: short, the screws a quarter of it either side of its middle: 6 mm apart keep a wall
-#: between an M2 nut trap and the next), the room between the lap and a hub, the least
+#: between the slots of an M2 nut and the next), the room between the lap and a hub, the least
 #: thread a lap screw has in its nut.
 LAP_LENGTH = 16.0
 LAP_MIN_LENGTH = 12.0
 LAP_HUB_GAP = 1.0
 LAP_ENGAGEMENT = 1.2
-#: Thickness (mm, two layers) of the sacrificial membranes over the lap screws' holes.
-MEMBRANE = 0.4
+#: Play (mm, each side) of an M2 nut between the walls of its slot: less than the corners'
+#: overhang (0.31 mm), so that the nut cannot turn.
+NUT_SLOT_PLAY = 0.15
+#: Thickness (mm) of the sacrificial membranes over the lap screws' holes: MIN_WALL, like
+#: every wall (a 2.4 mm drill or the screw goes through it at assembly).
+MEMBRANE = MIN_WALL
 
 #: Joint styles: a printed pin, or a metric screw and nut.
 JOINT_STYLES = ("pin", "M3", "M4")
@@ -328,10 +340,13 @@ class LinkLayout:
     floor out past the end face, kind "round" (size its radius) or "hex" (size across flats,
     a corner towards the x axis of the pocket's frame, see `pocket_frame`).  knuckles: the two
     sphere centres (the ends of the arm, on the joint axes inside the hubs), knuckle_radius
-    their radius; arm (start, end, radius); channels (start, end, half width, across):
-    square holes from each end face out along the pocket, CHANNEL_GAP wider (each way) than
-    the arm's capsule, two sides square to `across` (the arm's direction seen along the
-    axis).  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets -
+    their radius; arm (start, end, radius); channels (start, end, half width, across,
+    reach): square holes from each end face out along the pocket, CHANNEL_GAP wider (each
+    way) than the arm's capsule (as wide as the hub where the arm leaves sideways or
+    inward), two sides square to `across` (the arm's direction seen along the axis), the
+    one towards the arm `reach` from the axis (_channel_reach; else half width); None at
+    a printed pin's tip pocket where the arm leaves that face outward (the tip stops at the
+    face: that pocket runs BORE_OVERRUN past it).  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets -
     channels (from the end face out); split (a SplitLayout, or None with split_reason saying why) how it is
     printed; trap_corner the direction of a corner of the nut trap (None: pocket_frame's).
     pin: the PinLayout of joint i+1, which this link carries.
@@ -384,26 +399,67 @@ class LinkLayout:
         reach_own = max(0.0, float((self.knuckles[1] - self.knuckles[0]) @ out_own))
         reach_next = max(0.0, float((self.knuckles[0] - self.knuckles[1]) @ out_next))
         margin = self.knuckle_radius + BORE_OVERRUN
+        catch_out = max(reach_next, tail_out) + margin
+        if dim.joint_style == "pin" and float((ends[0] - ends[1]) @ out_next) > 0.0:
+            catch_out = BORE_OVERRUN     # the tip's pocket, under an arm that leaves the face
         self.pockets = [
             (on_own(own.head_floor),
              on_own(own.hub_second[0] + own.toward * (reach_own + margin))) + hw.head_pocket,
-            (on_next(nxt.catch_floor),
-             on_next(nxt.hub_first[0] - nxt.toward * (max(reach_next, tail_out) + margin)))
+            (on_next(nxt.catch_floor), on_next(nxt.hub_first[0] - nxt.toward * catch_out))
             + hw.catch_pocket]
         # past the end faces the channels are wider than the arm's capsule: the
         # arm's end (on the axis at the face) is cut away there entirely, not hollowed
         # into a thin crown round a narrower channel
         # square in section, two sides across the arm: the arm's piece past the face is cut
-        # square, with no thin wedge where a round channel would graze the arm's sides
-        self.channels = [
-            (on_own(own.hub_second[0]), self.pockets[0][1], channel_own,
-             _across(self.knuckles[1] - self.knuckles[0], z)),
-            (on_next(nxt.hub_first[0]), self.pockets[1][1], channel_next,
-             _across(self.knuckles[0] - self.knuckles[1], u))]
+        # square, with no thin wedge where a round channel would graze the arm's sides.  An
+        # arm that leaves sideways or inward (its end on the face) is cut back to the hub's
+        # radius past the face, and on towards the arm as far as it stands over the face
+        # (_channel_reach): its part over the face would otherwise be a sliver grazing the
+        # face, or a wedge where the channel's side cuts it obliquely; one that leaves
+        # outward keeps the narrow channel (it leaves through the face, sunk by
+        # _knuckle_depth for that channel)
+        self.channels = []
+        tip_pocket_out = self.pockets[1][1] if dim.joint_style == "pin" else None
+        for start, outer, narrow, arm, axis, knuckle_arm in (
+                (on_own(own.hub_second[0]), self.pockets[0][1], channel_own,
+                 ends[1] - ends[0], z * own.toward, self.knuckles[1] - self.knuckles[0]),
+                (on_next(nxt.hub_first[0]), self.pockets[1][1], channel_next,
+                 ends[0] - ends[1], -u * nxt.toward, self.knuckles[0] - self.knuckles[1])):
+            across = _across(knuckle_arm, axis)
+            if float(arm @ axis) > 0.0 and outer is tip_pocket_out:
+                # a printed pin's tip comes from inside and stops flush with the face: its
+                # pocket needs no channel through an arm that leaves the face (the channel
+                # would cut the arm's keel off the bed there)
+                self.channels.append(None)
+            elif float(arm @ axis) > 0.0:
+                self.channels.append((start, outer, narrow, across, narrow))
+            else:
+                wide = max(narrow, dim.hub_radius)
+                self.channels.append((start, outer, wide, across,
+                                      _channel_reach(arm, axis, self.knuckle_radius, wide)))
         self.split, self.split_reason = _split(self, dim, hw, z, u)
         self.trap_corner = (None if self.split is None or dim.joint_style == "pin"
                             else self.split.halves[1].horizontal(u))
         self.pin = PinLayout(dim.joint_style, hw, nxt, on_next, self.trap_corner)
+
+    def shallow_exits(self):
+        """[(hub index: 0 own, 1 next; angle, degrees)] of the hubs whose arm leaves the end
+        face that a channel runs out from at less than SHALLOW_EXIT to the axis: the
+        channel (the pin's straight path) then cuts into the arm's root, which leaves a
+        thin neck, a wedge, and a piece of keel off the bed there."""
+        out = []
+        for k, (hub, channel) in enumerate(zip((self.hub_own, self.hub_next), self.channels)):
+            if channel is None:
+                continue
+            outward = (hub[0] - hub[1]) / np.linalg.norm(hub[0] - hub[1])
+            arm = self.knuckles[1 - k] - self.knuckles[k]
+            length = float(np.linalg.norm(arm))
+            if length < 1e-9:
+                continue
+            angle = math.degrees(math.acos(max(-1.0, min(1.0, float(arm @ outward) / length))))
+            if angle < SHALLOW_EXIT:
+                out.append((k, angle))
+        return out
 
     def capsules(self):
         """Capsules that contain the solids: name -> (start, end, radius).
@@ -453,30 +509,39 @@ class PrintHalf:
 
 class LapScrew:
     """One screw across the lap (mm, the link's frame): point (on the arm's axis, in the lap
-    plane), axis (unit, from the head to the nut: the lap's normal), hole (start, end,
-    radius) through both halves (closed by a MEMBRANE under the counterbore's and the trap's
-    floors), counterbore (floor, outer, radius) in the "own" half,
-    trap (floor, outer, across flats) in the "next" half with a corner on `corner`, head
-    (outer face, inner face, radius), nut (outer face, inner face, across flats), length
-    (nominal, mm), engagement (mm of thread in the nut)."""
+    plane), axis (unit, from the head to the nut: the lap's normal), along (unit, the arm's
+    direction), corner (unit, axis x along: the nut has a corner there, its flats face
+    +-along), hole (start, end, radius) through both halves (closed by a MEMBRANE at the
+    floors of the slots), head_slot (floor, outer, width) in the "own" half and nut_slot
+    (floor, outer, width) in the "next" half, head (outer face, inner face, radius), nut
+    (outer face, inner face, across flats), length (nominal, mm), engagement (mm of thread
+    in the nut).
 
-    def __init__(self, point, axis, corner, reach, length, head_out, nut_out):
+    The head and the nut sit in slots cut straight across the arm: `width` along `along`,
+    from the floor (square to the axis) outwards, and through the arm along `corner`.  Their
+    walls are planes square to the arm, which meet its round surface and keels square; a
+    round counterbore would leave a feather edge where it leaves the round arm obliquely.
+    The nut slides in from the side, and its flats against the walls stop it turning."""
+
+    def __init__(self, point, axis, along, reach, length, head_out, nut_out):
         iso = LAP_SCREW
-        c = 0.3
-        self.point, self.axis, self.corner = point, axis, corner
+        self.point, self.axis, self.along = point, axis, along
+        corner = np.cross(axis, along)
+        self.corner = corner / np.linalg.norm(corner)
         self.length = float(length)
         head_in = head_out - iso["head_height"]
         nut_in = nut_out - iso["nut_height"]
         self.head = (point - axis * head_out, point - axis * head_in, iso["head_diameter"] / 2)
         self.nut = (point + axis * nut_out, point + axis * nut_in, iso["nut_width"])
-        # sacrificial membranes: the hole stops MEMBRANE short of the counterbore's and the
-        # trap's floors, so that those print as whole faces (a floor ring round a hole
-        # gets support); the screw (or a drill) goes through them at assembly
+        # sacrificial membranes: the hole stops MEMBRANE short of the slots' floors, so that
+        # those print as whole faces (a floor round a hole gets support); the screw (or a
+        # drill) goes through them at assembly
         self.hole = (point - axis * (head_in - MEMBRANE), point + axis * (nut_in - MEMBRANE),
                      iso["hole"] / 2)
-        self.counterbore = (point - axis * head_in, point - axis * reach,
-                            iso["counterbore"] / 2)
-        self.trap = (point + axis * nut_in, point + axis * reach, iso["nut_width"] + 2 * c)
+        self.head_slot = (point - axis * head_in, point - axis * reach, iso["counterbore"])
+        self.nut_slot = (point + axis * nut_in, point + axis * reach,
+                         iso["nut_width"] + 2 * NUT_SLOT_PLAY)
+        self.reach = float(reach)
         self.engagement = float(-head_in + self.length - nut_in)
 
 
@@ -594,10 +659,29 @@ def _split(layout, dim, hw, z, u):
     halves = (PrintHalf("own", n_own, flat, k_own, (k_own, centre + a * (lap_length / 2)), -1),
               PrintHalf("next", n_next, flat, k_next, (centre - a * (lap_length / 2), k_next),
                         +1))
-    corner = halves[1].horizontal(normal)
-    screws = [LapScrew(centre + a * offset, normal, corner, cap + 1.0, fitting[-1], head_out,
+    screws = [LapScrew(centre + a * offset, normal, a, cap + 1.0, fitting[-1], head_out,
                        nut_out) for offset in (-lap_length / 4, lap_length / 4)]
     return SplitLayout(halves, LapJoint(centre, a, normal, lap_length, screws)), None
+
+
+def _channel_reach(arm, outward, knuckle_radius, half_width):
+    """How far (mm) from the axis towards an arm that leaves its hub's end face sideways or
+    inward (its end on the face, on the axis) the channel past that face reaches: past the
+    arm's capsule over the face, or `half_width` if that is farther.
+
+    With c = cos, s = sin of the arm's angle to `outward` (c <= 0) and K the capsule's
+    radius, a capsule point t along the arm is at most t c + K s over the face and at most
+    t s + K |c| from the axis: over the face while t < K s / |c|, so out to K s^2 / |c| +
+    K |c| = K / |c| from the axis.  Beyond that the capsule is under the face and the
+    channel's side cuts nothing of it.  An arm within a few degrees of sideways stands over
+    the face for most of its length: where K / |c| exceeds REACH_LIMIT half widths (or half
+    the arm) the channel stops at half_width, and its side cuts the arm almost square (a
+    wedge of 90 degrees less asin |c|, |c| < K / (REACH_LIMIT half_width))."""
+    length = float(np.linalg.norm(arm))
+    c = float(arm @ outward) / length if length > 1e-12 else 0.0
+    if c >= 0.0 or knuckle_radius / -c > min(REACH_LIMIT * half_width, length / 2):
+        return half_width
+    return max(half_width, knuckle_radius / -c + CHANNEL_GAP)
 
 
 def _knuckle_depth(arm, outward, channel_radius, arm_radius):

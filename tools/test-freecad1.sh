@@ -23,9 +23,9 @@ fi
 suite=trixie
 root="$(realpath -m "${RL_FREECAD1_ROOT:-/var/cache/rational-linkages/trixie-root}")"
 checkout_in_root=/work/checkout
-apt_packages=(freecad xvfb xauth python3-pip python3-scipy ffmpeg ca-certificates)
+apt_packages=(freecad xvfb xauth python3-pip python3-scipy ffmpeg prusa-slicer ca-certificates)
 # What the root was built from; a change here (or a missing stamp) re-provisions it.
-recipe="rational-linkages FreeCAD 1.0 root v3: suite=$suite packages=${apt_packages[*]}"
+recipe="rational-linkages FreeCAD 1.0 root v4: suite=$suite packages=${apt_packages[*]}"
 stamp="$root/.rational-linkages-root"
 
 log() { echo "test-freecad1: $*" >&2; }

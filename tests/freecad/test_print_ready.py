@@ -270,8 +270,11 @@ def test_pins_pass_through_both_bores_with_the_clearance(prototype):
             # the pin's shaft fills the bore up to pin_radius, the rest is the clearance
             beyond = joint.tube(pin_radius + 0.01, hub_radius + 1.0, start, end)
             assert _common(beyond, pin) < NO_OVERLAP, f"{where}: the pin is too thick"
+            # on its rim the pin is round but for its flats (|y| <= flat): 2/pi asin(f/r)
+            # of the rim is pin
             rim = joint.tube(pin_radius - 0.01, pin_radius, start, end)
-            assert _common(rim, pin) > 0.5 * rim.Volume, f"{where}: the pin is too thin"
+            kept = 2 / math.pi * math.asin(pin_layout(joint.pin).flat / pin_radius)
+            assert _common(rim, pin) > 0.95 * kept * rim.Volume, f"{where}: the pin is too thin"
         # the pin runs the whole length through both bores: every section across the axis
         # has at least the two prongs' area (it lies on a flat and is split at its tip)
         ends = [s for pair in (joint.first_bore(), joint.second_bore()) for s in pair]
@@ -486,7 +489,8 @@ def test_m3_screw_joints(prototype):
             floor = joint.along(joint.first, joint.first_layout.pockets[1][0])
             face = joint.along(joint.first, joint.first_layout.hub_next[0])
             _, x, _ = pocket_frame(joint.first_layout.pockets[1][0],
-                                   joint.first_layout.pockets[1][1])
+                                   joint.first_layout.pockets[1][1],
+                                   joint.first_layout.trap_corner)
             corner = _arr(joint.first.Placement.Rotation.multVec(_vec(x)))
             trap = M3_NUT_WIDTH + 2 * clearance
             assert _common(joint.hex_prism(trap - 0.02, floor, face, corner),
@@ -601,7 +605,7 @@ def test_too_small_bed_warns_and_leaves_parts_off_the_plates(prototype, tmp_path
     assert job.bed == pytest.approx(bed)
     too_large = [k for k, p in enumerate(job.parts) if not p.fits]
     assert too_large and len(too_large) < len(job.parts)
-    assert len(result.warnings) == len(too_large)
+    assert len([w for w in result.warnings if "does not fit" in w]) == len(too_large)
     on_plates = [k for plate in job.plates for k, _, _, _ in plate]
     assert sorted(on_plates) == [k for k, p in enumerate(job.parts) if p.fits]
     for k, part in enumerate(job.parts):

@@ -27,7 +27,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
 
 from kinematics.bodies import (JOINT_STYLES, MIN_BORE_LENGTH, MIN_WALL,  # noqa: E402
                                SCREW_LENGTHS, SCREWS, LinkDimensions, LinkLayout,
-                               PhysicalParameters, _knuckle_depth, check_dimensions,
+                               PhysicalParameters, _knuckle_depth, _channel_reach,
+                               check_dimensions,
                                link_dimensions, pocket_frame, screw_length)
 from kinematics.clearance import body_model, link_home_frames  # noqa: E402
 from paper import (BENNETT_DEMO_SCALE, SIX_R_DEMO_SCALE, bennett_mechanism,  # noqa: E402
@@ -211,7 +212,8 @@ def test_head_and_tip_are_flush_with_play_under_them(design):
         assert head_out == pytest.approx(end_second, abs=EPS)
         assert catch_out == pytest.approx(end_first, abs=EPS)
         assert head_floor < head_in < head_out <= head_pocket_out - 0.5
-        assert catch_pocket_out + 0.5 <= catch_out < catch_in < catch_floor
+        assert catch_pocket_out + 0.5 <= catch_out + EPS
+        assert catch_out < catch_in < catch_floor
         assert head_in - head_floor == pytest.approx(play, abs=EPS)
         assert catch_floor - catch_in == pytest.approx(play, abs=EPS)
         assert head_out - head_in == pytest.approx(
@@ -575,6 +577,35 @@ def test_knuckle_depth_zero_sideways_or_inward():
         assert _knuckle_depth(np.array(arm), out, 4.0, 3.0) == 0.0
     assert _knuckle_depth(np.zeros(3), out, 4.0, 3.0) == 0.0
     assert _knuckle_depth(np.array([0.0, 0.0, 2.0]), out, 4.0, 3.0) == math.inf
+
+
+def test_channel_reach_covers_the_arm_where_it_stands_over_the_face():
+    """Brute force over the capsule's surface (knuckle on the face, on the axis, radius K):
+    every point over the face lies within the channel's reach of the axis, and the reach
+    is the closed form K / |c| + CHANNEL_GAP; an arm within a few degrees of sideways (or
+    leaving outward) gets the half width."""
+    out = np.array([0.0, 0.0, 1.0])
+    knuckle, half_width = 4.6, 8.0
+    phi = np.linspace(0.0, 2 * math.pi, 181)
+    for degrees in (100.0, 110.0, 120.0, 135.0, 150.0):
+        a = math.radians(degrees)
+        direction = np.array([math.sin(a), 0.0, math.cos(a)])
+        reach = _channel_reach(60.0 * direction, out, knuckle, half_width)
+        assert reach == pytest.approx(max(half_width, knuckle / -math.cos(a) + 0.3))
+        normal = np.cross(direction, [0.0, 1.0, 0.0])
+        binormal = np.cross(direction, normal)
+        points = [t * direction + knuckle * (math.cos(p) * normal + math.sin(p) * binormal)
+                  for t in np.linspace(0.0, 60.0, 601) for p in phi]
+        sphere = np.random.default_rng(0).normal(size=(4000, 3))      # the knuckle's cap
+        sphere *= knuckle / np.linalg.norm(sphere, axis=1)[:, None]
+        points = np.vstack([np.array(points), sphere])
+        over = points[:, 2] > 1e-9
+        radial = np.hypot(points[over, 0], points[over, 1])
+        assert radial.max() <= reach
+    for degrees in (60.0, 90.0, 92.0):       # outward, sideways, nearly sideways
+        a = math.radians(degrees)
+        arm = 60.0 * np.array([math.sin(a), 0.0, math.cos(a)])
+        assert _channel_reach(arm, out, knuckle, half_width) == half_width
 
 
 def test_knuckle_depth_grows_as_the_arm_points_out():

@@ -27,7 +27,7 @@ def grid_section(radius, slot, flat, n=1500):
     """(area, centroid x, I about the centroidal y axis, farthest fibre) by a midpoint
     grid of n x n cells over the prong's bounding box."""
     x = np.linspace(slot / 2, radius, n + 1)
-    y = np.linspace(-flat, radius, n + 1)
+    y = np.linspace(-flat, flat, n + 1)
     xc, yc = (x[1:] + x[:-1]) / 2, (y[1:] + y[:-1]) / 2
     X, Y = np.meshgrid(xc, yc)
     inside = X ** 2 + Y ** 2 <= radius ** 2
@@ -61,14 +61,16 @@ def test_half_disc_section_is_the_textbook_one():
 
 
 def lip_outline(lip_radius, slot, flat, n=4000):
-    """Points of one prong's lip outline (x >= slot/2, y >= -flat, on the circle or on the
-    slot edge and the flat)."""
+    """Points of one prong's lip outline (x >= slot/2, |y| <= flat): the arc, the two
+    flats and the slot edge."""
     phi = np.linspace(-math.pi / 2, math.pi / 2, n)
     arc = np.stack([lip_radius * np.cos(phi), lip_radius * np.sin(phi)], axis=1)
-    arc = arc[(arc[:, 0] >= slot / 2) & (arc[:, 1] >= -flat)]
-    top = math.sqrt(lip_radius ** 2 - slot ** 2 / 4)
-    edge = np.stack([np.full(200, slot / 2), np.linspace(-flat, top, 200)], axis=1)
-    return np.vstack([arc, edge])
+    arc = arc[(arc[:, 0] >= slot / 2) & (np.abs(arc[:, 1]) <= flat)]
+    knee = math.sqrt(lip_radius ** 2 - flat ** 2)
+    run = np.linspace(slot / 2, knee, 400)
+    flats = [np.stack([run, np.full_like(run, side * flat)], axis=1) for side in (-1, 1)]
+    edge = np.stack([np.full(200, slot / 2), np.linspace(-flat, flat, 200)], axis=1)
+    return np.vstack([arc, edge] + flats)
 
 
 @pytest.mark.parametrize("lip, bore, slot", [(3.6, 3.3, 3.28), (3.5, 3.3, 2.7),
@@ -89,16 +91,20 @@ def test_closing_is_the_least_that_passes_in_every_direction(lip, bore, slot):
 
 
 def test_too_narrow_a_slot_cannot_pass():
-    """With the slot closed completely the lip's slot edges still stand out of the bore by
-    sqrt(r_lip^2 - s^2/4) - r_b: no closing passes, the strain is infinite."""
-    fit = SnapFit(3.0, 3.6, 3.3, 1.6, 12.0, 1.9, math.radians(30))
-    assert fit.interference == pytest.approx(math.sqrt(3.6 ** 2 - 0.8 ** 2) - 3.3)
-    assert fit.interference > 0.2
+    """With the slot closed completely, the arc's ends (sqrt(r_lip^2 - f^2), +-f) moved by
+    s/2 still stand out of the bore: no closing passes, the strain is infinite."""
+    fit = SnapFit(3.0, 3.6, 3.3, 0.5, 12.0, 1.9, math.radians(30))
+    knee = math.sqrt(3.6 ** 2 - 1.9 ** 2)
+    assert fit.interference == pytest.approx(math.hypot(knee - 0.25, 1.9) - 3.3)
+    assert fit.interference > 0.05
     assert math.isinf(fit.closing) and not fit.passes
-    assert required_slot_width(3.6, 3.3, margin=0.0) == pytest.approx(
-        2 * math.sqrt(3.6 ** 2 - 3.3 ** 2))
+    # the least slot that passes: twice the closing of the arc's ends
+    delta = knee - math.sqrt(knee ** 2 - (3.6 ** 2 - 3.3 ** 2))
+    assert required_slot_width(3.6, 3.3, 1.9, margin=0.0) == pytest.approx(2 * delta)
+    assert SnapFit(3.0, 3.6, 3.3, 2 * delta, 12.0, 1.9, 0.5).interference == pytest.approx(
+        0.0, abs=1e-12)
     with pytest.raises(ValueError, match="cannot let a lip"):
-        required_lever(3.0, 3.6, 3.3, 1.6, 1.9)
+        required_lever(3.0, 3.6, 3.3, 0.5, 1.9)
 
 
 def test_strain_and_force_are_euler_bernoulli():
@@ -136,4 +142,4 @@ def test_default_pin_passes_its_bore_within_the_strain_limit():
 def test_a_lip_too_large_for_the_pin_is_refused():
     """A snap lip that needs a slot leaving prongs under MIN_WALL is refused by name."""
     with pytest.raises(ValueError, match="snap_lip"):
-        check_dimensions(default_dimensions(snap_lip=2.0))
+        check_dimensions(default_dimensions(snap_lip=2.5))

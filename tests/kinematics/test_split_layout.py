@@ -123,8 +123,16 @@ def test_lap_screws_and_nuts_are_inside_the_arms_capsule(layouts):
             # material under the head and under the nut
             assert float((screw.head[1] - screw.point) @ -screw.axis) >= MIN_WALL
             assert float((screw.nut[1] - screw.point) @ screw.axis) >= MIN_WALL
-            # the nut trap's corner lies horizontal when the next half is printed
-            assert abs(float(screw.corner @ layout.split.halves[1].up)) < 1e-9
+            # the slots run across the arm: the nut's flats face their walls (the arm's
+            # direction), a corner points along the slot
+            assert abs(float(screw.corner @ screw.along)) < 1e-9
+            assert abs(float(screw.corner @ screw.axis)) < 1e-9
+            assert abs(float(screw.along @ layout.split.lap.direction)) == pytest.approx(1.0)
+            nut_corners = screw.nut[2] / math.sqrt(3) * 2
+            assert screw.nut[2] < screw.nut_slot[2] < nut_corners     # it cannot turn
+            assert screw.head_slot[2] > 2 * screw.head[2]
+            # the slots go through the arm's capsule along their length
+            assert screw.reach > cap
 
 
 def test_keel_limit_is_the_root_it_claims():
