@@ -212,11 +212,13 @@ def _lap_relief(dim, layout, half):
 
     In the arm's section (s across it, horizontal; u up; the arm's axis at the origin, the
     bed at u = -flat) the half keeps k.p < 0 in the lap, k = (k_s, k_u) unit, k_u >= 0 (the
-    lap face faces up).  The lap line meets the bed at s0 = k_u flat / k_s at the angle
-    alpha = acos(k_u) < 90 degrees: a wedge, thinner than MIN_WALL within MIN_WALL / tan
-    alpha of its tip.  The prism cuts the wedge off square to the bed that far in, so the
-    half ends there in a face square to the bed MIN_WALL high, then the lap face (the
-    edges 90 and 180 - alpha degrees)."""
+    lap face faces up).  The lap line meets the bed's plane at s0 = k_u flat / k_s at the
+    angle alpha = acos(k_u) < 90 degrees: a wedge, thinner than MIN_WALL out to s1, MIN_WALL
+    / tan alpha from its tip (or, where s0 lies past the keel's bottom corner, a sliver
+    between that corner and the lap face).  The prism cuts the half off square to the bed
+    at s1, so it ends there in a face square to the bed MIN_WALL high, then the lap face
+    (edges of 90 and 180 - alpha degrees).  None where s1 lies past the keel's corner (the
+    lap face stands at least MIN_WALL over it) or the lap face is square to the bed."""
     lap = layout.split.lap
     a = lap.direction
     side = half.horizontal(a)
