@@ -50,8 +50,8 @@ MIN_TIP_ANGLE = 10.0
 THIN = 0.4
 MAX_THIN_AREA = 1.0
 #: What the links reach today (test_walls_are_not_thin).
-MAX_THIN_LINK = 2.0
-MAX_THIN_LINK_SHALLOW = 3.5
+MAX_THIN_LINK = 2.5
+MAX_THIN_LINK_SHALLOW = 4.5
 
 
 def test_the_slicer_is_installed():
@@ -216,7 +216,8 @@ def test_walls_are_not_thin(exported):
     Bennett half (pins and M3) is under 0.9 mm^2, and 16 of the 24 6R halves; the others
     read 1.1-1.7 mm^2 (where an arm leaves a face nearly sideways and at the lap screws'
     holes), and those with a shallow exit (_shallow, which the parts list warns about)
-    2.4-3.1 mm^2.  Held here at 2 and 3.5 mm^2."""
+    2.4-3.1 mm^2 (FreeCAD 0.20; FreeCAD 1.0's OCC meshes read up to 2.0 and 3.9 mm^2).
+    Held here at 2.5 and 4.5 mm^2."""
     _, folder, job = exported
     for part in job.parts:
         result = wall_thickness(load_mesh(os.path.join(folder, f"{part.label}.stl")))
