@@ -196,13 +196,14 @@ def test_bad_poses_leave_the_last_good_mechanism(eq4):
 
 
 def test_a_pose_that_would_break_a_link_leaves_the_mechanism(eq4):
-    """Pose 2 turned 4 degrees about the world z axis: the default connection points would
-    let a bore cut Link0 in two; the Synthesis says so and the links stay whole."""
+    """Pose 2 turned 8 degrees about the world z axis: with the default connection points
+    the first half of Link0 would fall into two pieces; the Synthesis says so and the links
+    stay whole."""
     doc, motion = eq4.Document, _motion(eq4)
     good = motion.MechanismData
     pose = eq4.Poses[1]
     start = App.Placement(pose.Placement)
-    turn = App.Placement(App.Vector(), App.Rotation(App.Vector(0, 0, 1), 4.0))
+    turn = App.Placement(App.Vector(), App.Rotation(App.Vector(0, 0, 1), 8.0))
     pose.Placement = turn.multiply(start)
     doc.recompute()
     assert "Invalid" in eq4.State and "Link0 would be broken" in eq4.Status
