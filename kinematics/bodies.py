@@ -71,9 +71,9 @@ KNUCKLE_FACTOR = 1.15
 #: An arm that leaves the end face of a hub with a channel at less than this angle (degrees)
 #: to the axis has its root cut by the channel (LinkLayout.shallow_exits).
 SHALLOW_EXIT = 65.0
-#: A channel past an end face reaches towards an arm that leaves sideways or inward at most
-#: this many times its half width (_channel_reach).
-REACH_LIMIT = 4.0
+#: A channel past an end face reaches on past an arm that leaves it inward when the cosine
+#: of the arm's angle to the face's normal is below minus this (_channel_reach).
+REACH_MIN_COSINE = 0.15
 #: How much wider (mm) than the arm's capsule the channels past the hubs' end faces are.
 CHANNEL_GAP = 0.3
 #: How far (mm) a bore runs past the faces it cuts through, so that it cuts cleanly.
@@ -674,12 +674,13 @@ def _channel_reach(arm, outward, knuckle_radius, half_width):
     t s + K |c| from the axis: over the face while t < K s / |c|, so out to K s^2 / |c| +
     K |c| = K / |c| from the axis.  Beyond that the capsule is under the face and the
     channel's side cuts nothing of it.  An arm within a few degrees of sideways stands over
-    the face for most of its length: where K / |c| exceeds REACH_LIMIT half widths (or half
+    the face for most of its length: where |c| < REACH_MIN_COSINE (or K / |c| exceeds half
     the arm) the channel stops at half_width, and its side cuts the arm almost square (a
-    wedge of 90 degrees less asin |c|, |c| < K / (REACH_LIMIT half_width))."""
+    wedge of 90 degrees less asin |c|, at least 81 degrees).  The test does not depend on
+    half_width, so a wider hub never cuts more of the arm here."""
     length = float(np.linalg.norm(arm))
     c = float(arm @ outward) / length if length > 1e-12 else 0.0
-    if c >= 0.0 or knuckle_radius / -c > min(REACH_LIMIT * half_width, length / 2):
+    if c > -REACH_MIN_COSINE or knuckle_radius / -c > length / 2:
         return half_width
     return max(half_width, knuckle_radius / -c + CHANNEL_GAP)
 

@@ -62,11 +62,15 @@ def test_animation_places_links_from_the_kinematics(old_doc, angle):
 
 def test_spreadsheet_edit_after_reopen(old_doc):
     _, links, sheet = freecad_rl.mechanism_parts(old_doc)
+    # the shapes as rebuilt by this version (the file holds 0.20-era one-piece links)
+    for link in links:
+        link.touch()
+    old_doc.recompute()
     before = [link.Shape.Volume for link in links]
     sheet.set("hub_radius", "=9 mm")
     old_doc.recompute()
     after = [link.Shape.Volume for link in links]
-    assert all(a > b for a, b in zip(after, before))
+    assert all(a > b for a, b in zip(after, before)), list(zip(before, after))
 
 
 def test_upgrade_adds_pins_and_cells(old_doc):

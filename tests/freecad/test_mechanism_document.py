@@ -20,6 +20,7 @@ import Mesh
 import Part
 
 import freecad_rl
+from print_labels import print_labels
 from freecad_rl import mechanism_document
 from freecad_rl.mechanism_document import LINK_TYPE, MOTION_TYPE, PHYSICAL_DEFAULTS, PIN_TYPE
 from kinematics import (DualQuaternion, FactorizationProvider, MotionInterpolation,
@@ -524,7 +525,8 @@ def test_bad_input_raises_and_leaves_the_document_unchanged(doc, bennett, kwargs
 def test_export_stl_step_csv(doc, bennett, tmp_path, capsys):
     freecad_rl.make_mechanism(bennett, doc, scale=BENNETT_SCALE)
     job = freecad_rl.prepare_print(doc)
-    labels = [f"Link{i}" for i in range(4)] + [f"Pin{j}" for j in range(4)]
+    labels = print_labels(freecad_rl.printed_parts(doc))
+    assert labels[:2] == ["Link0a", "Link0b"] and labels[-1] == "Pin3"
     assert [part.label for part in job.parts] == labels
     sizes = {}
     stl_paths = freecad_rl.export_stl(doc, str(tmp_path / "stl"))
@@ -535,10 +537,16 @@ def test_export_stl_step_csv(doc, bennett, tmp_path, capsys):
         assert mesh.isSolid()
         assert not mesh.hasNonManifolds()
         assert mesh.Volume == pytest.approx(part.shape.Volume, rel=0.01)
-        # what is printed is the part, less at most the flat cut under it
-        assert part.source.Shape.Volume * 0.97 < part.shape.Volume <= \
-            part.source.Shape.Volume * (1 + 1e-9)
+        # what is printed is the part, less at most the flat cut under it; a link's two
+        # halves are the link (it is their union)
+        if not part.half:
+            assert part.source.Shape.Volume * 0.97 < part.shape.Volume <= \
+                part.source.Shape.Volume * (1 + 1e-9)
         sizes[os.path.basename(path)] = os.path.getsize(path)
+    for source in {part.source for part in job.parts if part.half}:
+        halves = [part.shape.Volume for part in job.parts if part.source is source]
+        assert len(halves) == 2
+        assert sum(halves) == pytest.approx(source.Shape.Volume, rel=1e-6)
     step_paths = freecad_rl.export_step(doc, str(tmp_path / "step"))
     assert [os.path.basename(p) for p in step_paths] == [f"{label}.step" for label in labels]
     for part, path in zip(job.parts, step_paths):

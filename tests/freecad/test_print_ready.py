@@ -28,6 +28,7 @@ import MeshPart
 import Part
 
 import freecad_rl
+from print_labels import print_labels
 from freecad_rl.export import placed_shape
 from freecad_rl.printing import pin_layout, print_frame
 from kinematics.bodies import SCREW_LENGTHS, LinkLayout, pocket_frame
@@ -309,26 +310,15 @@ def _center_of_mass(shape):
     return sum((_arr(s.CenterOfMass) * s.Volume for s in solids), np.zeros(3)) / total
 
 
-def _print_labels(objects):
-    """The labels of the printed parts of document objects: a link whose layout splits is
-    printed as its halves a and b (kinematics.bodies.SplitLayout)."""
-    out = []
-    for obj in objects:
-        split = (obj in _links(obj.Document)
-                 and LinkLayout(obj.Proxy.dimensions(obj)).split is not None)
-        out += [obj.Label + "a", obj.Label + "b"] if split else [obj.Label]
-    return out
-
-
 def test_stl_files_stand_stably_on_the_bed(prototype, print_job, tmp_path):
     doc, motion = prototype
     job = print_job
     printed = freecad_rl.printed_parts(doc)
-    assert [p.label for p in job.parts] == _print_labels(printed)
+    assert [p.label for p in job.parts] == print_labels(printed)
     bed = (_cell_mm(doc, "bed_x"), _cell_mm(doc, "bed_y"), _cell_mm(doc, "bed_z"))
     paths = freecad_rl.export_stl(doc, str(tmp_path), job)
     assert [os.path.basename(p) for p in paths] == [f"{label}.stl"
-                                                    for label in _print_labels(printed)]
+                                                    for label in print_labels(printed)]
     for part, path in zip(job.parts, paths):
         mesh = Mesh.Mesh(path)
         assert mesh.CountFacets > 100, part.label
@@ -392,7 +382,7 @@ def test_plates_keep_the_parts_apart_inside_the_bed(prototype, print_job, tmp_pa
     assert len(paths) == len(job.plates) >= 1
     placed_indices = [k for plate in job.plates for k, _, _, _ in plate]
     assert sorted(placed_indices) == list(range(len(job.parts)))  # each exactly once
-    assert len(job.parts) == len(_print_labels(freecad_rl.printed_parts(doc)))
+    assert len(job.parts) == len(print_labels(freecad_rl.printed_parts(doc)))
     for number, (plate, path) in enumerate(zip(job.plates, paths), start=1):
         assert os.path.basename(path) == f"plate_{number}.3mf"
         shapes = [placed_shape(job, k, x, y, turned) for k, x, y, turned in plate]
@@ -441,13 +431,13 @@ def test_m3_screw_joints(prototype):
         assert all(pin.JointStyle == "M3" for pin in pins)
         assert freecad_rl.printed_parts(doc) == list(links)
         job = freecad_rl.prepare_print(doc)
-        assert [p.label for p in job.parts] == _print_labels(links)
+        assert [p.label for p in job.parts] == print_labels(links)
         screws = {text: count for text, count in job.hardware
                   if text.startswith("socket head cap screw ISO 4762 M3 x ")}
         nuts = dict(job.hardware).get("hexagon nut ISO 4032 M3")
         assert sum(screws.values()) == n and nuts == n, job.hardware
         # and two M2 lap screws and nuts per split link
-        halves = sum(label.endswith("b") for label in _print_labels(links))
+        halves = sum(label.endswith("b") for label in print_labels(links))
         laps = {text: count for text, count in job.hardware if " M2" in text}
         assert sum(laps.values()) == 4 * halves, job.hardware
         assert len(job.hardware) == len(screws) + 1 + len(laps), job.hardware

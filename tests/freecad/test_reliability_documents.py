@@ -14,6 +14,7 @@ import pytest
 import FreeCAD as App
 
 import freecad_rl
+from print_labels import print_labels
 from freecad_rl import clearance_doc, export, files, mechanism_document
 from freecad_rl.mechanism_document import MotionDriver, motion_of
 from kinematics import RationalMechanism
@@ -116,8 +117,8 @@ def test_design_csv_and_mechanism_file_are_each_mechanisms_own(two, tmp_path):
 def test_exports_and_checks_use_their_own_parts(two, tmp_path):
     doc, first, second = two
     for motion in (first, second):
-        labels = {o.Label for o in clearance_doc.printed_parts(doc, motion)}
-        own = {o.Label for o in freecad_rl.mechanism_parts(doc, motion)[1]}
+        labels = set(print_labels(clearance_doc.printed_parts(doc, motion)))
+        own = set(print_labels(freecad_rl.mechanism_parts(doc, motion)[1]))
         assert own <= labels
         job = freecad_rl.prepare_print(doc, motion=motion)
         assert job.motion == motion and {p.label for p in job.parts} == labels

@@ -12,6 +12,7 @@ import pytest
 import FreeCAD as App
 
 import freecad_rl
+from print_labels import print_labels
 from freecad_rl import workflow
 from kinematics import DualQuaternion, RationalMechanism
 from paper import load_examples
@@ -275,8 +276,9 @@ def test_export_mechanism(doc, tmp_path):
     workflow.make_mechanism_from_polynomials(BENNETT, doc)
     result = freecad_rl.export_mechanism(doc, str(tmp_path / "print"))
     names = sorted(os.path.basename(p) for p in result.paths)
-    assert names == sorted([f"{part}{i}.{e}" for part in ("Link", "Pin") for i in range(4)
-                            for e in ("stl", "step")]
+    labels = print_labels(freecad_rl.printed_parts(doc))
+    assert len(labels) == 12             # four links in two halves each, four pins
+    assert names == sorted([f"{label}.{e}" for label in labels for e in ("stl", "step")]
                            + ["design.csv", "parts.csv", "parts.txt", "plate_1.3mf"])
     assert all(os.path.getsize(p) > 0 for p in result.paths)
     assert result.warnings == []

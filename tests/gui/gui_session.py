@@ -1170,8 +1170,8 @@ def two_mechanisms(checks):
         paths = commands.COMMANDS["RL_Export"].Activated(folder)
         checks["selected_stl"] = sorted(os.path.basename(p) for p in paths
                                         if p.endswith(".stl"))
-        checks["second_parts"] = sorted(f"{o.Label}.stl"
-                                        for o in freecad_rl.printed_parts(doc, second))
+        checks["second_parts"] = sorted(f"{p.label}.stl"
+                                        for p in freecad_rl.prepare_print(doc, motion=second).parts)
         panel = commands.COMMANDS["RL_Animate"].Activated()
         checks["animate_motion"] = [panel.motion.Name, second.Name]
         panel.reject()

@@ -49,8 +49,13 @@ BENNETT_PARTS = [f"Link{i}" for i in range(4)] + [f"Pin{j}" for j in range(4)]
 BENNETT_PAIRS = sorted((a, b) for a in BENNETT_PARTS for b in BENNETT_PARTS if a < b
                        and (a, b) not in {tuple(sorted((f"Link{(j - 1) % 4}", f"Pin{j}")))
                                           for j in range(4)})
-PRINT_FILES = sorted([f"{part}.{ext}" for part in BENNETT_PARTS for ext in ("stl", "step")]
+# printed: each link of the paper designs in two halves (kinematics.bodies.SplitLayout)
+BENNETT_PRINTED = ([f"Link{i}{half}" for i in range(4) for half in "ab"]
+                   + [f"Pin{j}" for j in range(4)])
+PRINT_FILES = sorted([f"{part}.{ext}" for part in BENNETT_PRINTED for ext in ("stl", "step")]
                      + ["plate_1.3mf", "parts.csv", "parts.txt", "design.csv"])
+#: The lap screws and nuts that join the halves: two of each per link.
+LAP_HARDWARE = 8
 
 
 def test_no_errors_in_session(gui_run):
@@ -382,7 +387,7 @@ def test_commands_act_on_the_selected_mechanism(gui_run):
     assert "2 mechanisms" in c["unselected_message"][0][2]
     assert "select one" in c["unselected_message"][0][2]
     assert c["unselected_save_active"] is False
-    assert c["selected_stl"] == c["second_parts"] and len(c["second_parts"]) == 12
+    assert c["selected_stl"] == c["second_parts"] and len(c["second_parts"]) == 18
     assert c["animate_motion"][0] == c["animate_motion"][1]
     assert c["saved_joints"] == 4
 
@@ -431,8 +436,12 @@ def test_export_panel_writes_the_print_files(gui_run):
     assert c["paths"] == PRINT_FILES and c["files"] == PRINT_FILES
     assert c["all_nonempty"] is True and c["plate_is_3mf"] is True
     assert c["parts_csv"][0] == ["part", "kind", "count", "plate"]
-    assert [row[0] for row in c["parts_csv"][1:]] == BENNETT_PARTS
-    assert all(row[3] == "1" for row in c["parts_csv"][1:])
+    printed = [row for row in c["parts_csv"][1:] if row[1] != "hardware"]
+    assert [row[0] for row in printed] == BENNETT_PRINTED
+    assert all(row[3] == "1" for row in printed)
+    lap = [row for row in c["parts_csv"][1:] if row[1] == "hardware"]
+    assert sorted(int(row[2]) for row in lap) == [LAP_HARDWARE, LAP_HARDWARE]
+    assert all(" M2" in row[0] for row in lap)
     assert c["design_joint_style"] == "pin" and float(c["design_bed_x"]) == 220.0
     # the progress bar went up to 100 %
     assert c["progress_bar"] == [1000, 1000] and c["progress_calls"] > 8
@@ -445,14 +454,17 @@ def test_export_panel_writes_the_print_files(gui_run):
     assert all(step for _, _, step, _ in shown)
     assert c["step_label"].startswith("Done in")
     # the status: files, plates; the summary: one row per printed part
-    assert "Wrote 20 files into the folder export_panel:" in c["status"]
-    assert "plate_1.3mf: 8 part(s)" in c["status"]
+    assert f"Wrote {len(PRINT_FILES)} files into the folder export_panel:" in c["status"]
+    assert f"plate_1.3mf: {len(BENNETT_PRINTED)} part(s)" in c["status"]
     assert "parts.csv" in c["status"] and "design.csv" in c["status"]
     assert c["warnings"] == [] and c["plates"] == 1
     assert c["part_rows"] == c["part_rows_expected"]
-    assert [row[0] for row in c["part_rows"]] == BENNETT_PARTS
+    assert [row[0] for row in c["part_rows"]] == BENNETT_PRINTED
     assert all(row[4] == "1" for row in c["part_rows"])
-    assert c["hardware_lines"] == [] and c["hardware_visible"] is False
+    # only the lap screws and nuts to buy
+    assert len(c["hardware_lines"]) == 2 and c["hardware_visible"] is True
+    assert all(line.startswith(f"{LAP_HARDWARE} ") and " M2" in line
+               for line in c["hardware_lines"])
     # exporting does not change the document; no message boxes, the panel stays open
     assert c["export_undo_steps"] == 0 and c["document_valid"] is True
     assert c["messages"] == [] and c["still_open"] is True
@@ -480,9 +492,10 @@ def test_export_panel_errors_and_cancel(gui_run):
 def test_export_panel_screws_and_a_small_bed(gui_run):
     c = step_checks(gui_run, "export_panel")
     assert c["screws_result"] == "MechanismExport"
-    # the hardware of M4 joints: a screw and a nut per joint, listed in the panel
+    # the hardware of M4 joints: a screw and a nut per joint (and the M2 lap screws and
+    # nuts of the link halves), listed in the panel
     hardware = c["screws_hardware"]
-    assert sorted(count for _, count in hardware) == [4, 4]
+    assert sorted(count for _, count in hardware) == [4, 4, LAP_HARDWARE, LAP_HARDWARE]
     assert any("ISO 4762 M4" in text for text, _ in hardware)
     assert any("ISO 4032 M4" in text for text, _ in hardware)
     assert c["screws_hardware_lines"] == [f"{count} \N{MULTIPLICATION SIGN} {text}"

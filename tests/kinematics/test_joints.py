@@ -602,7 +602,7 @@ def test_channel_reach_covers_the_arm_where_it_stands_over_the_face():
         over = points[:, 2] > 1e-9
         radial = np.hypot(points[over, 0], points[over, 1])
         assert radial.max() <= reach
-    for degrees in (60.0, 90.0, 92.0):       # outward, sideways, nearly sideways
+    for degrees in (60.0, 90.0, 98.0):       # outward, sideways, nearly sideways
         a = math.radians(degrees)
         arm = 60.0 * np.array([math.sin(a), 0.0, math.cos(a)])
         assert _channel_reach(arm, out, knuckle, half_width) == half_width
