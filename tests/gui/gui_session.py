@@ -1070,9 +1070,9 @@ def export_panel(checks):
     checks["cancel_files"] = sorted(os.listdir(folder)) if os.path.isdir(folder) else []
     checks["cancel_messages"] = messages[n_msgs:]
     checks["cancel_undo_steps"] = doc.UndoCount - undo_settings
-    # screws and a low bed: the hardware list, parts that do not fit, plates as STL
+    # screws and a narrow bed: the hardware list, parts that do not fit, plates as STL
     panel.set_joint_style("M4")
-    panel.bed_z.setValue(60.0)
+    panel.bed_y.setValue(24.0)
     panel.plate_format.setCurrentIndex(panel.plate_format.findData("stl"))
     folder = os.path.join(OUT, "export_screws")
     panel.folder.setText(folder)

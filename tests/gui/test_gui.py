@@ -460,7 +460,7 @@ def test_export_panel_writes_the_print_files(gui_run):
     assert c["warnings"] == [] and c["plates"] == 1
     assert c["part_rows"] == c["part_rows_expected"]
     assert [row[0] for row in c["part_rows"]] == BENNETT_PRINTED
-    assert all(row[4] == "1" for row in c["part_rows"])
+    assert all(row[5] == "1" for row in c["part_rows"])
     # only the lap screws and nuts to buy
     assert len(c["hardware_lines"]) == 2 and c["hardware_visible"] is True
     assert all(line.startswith(f"{LAP_HARDWARE} ") and " M2" in line
@@ -501,12 +501,17 @@ def test_export_panel_screws_and_a_small_bed(gui_run):
     assert c["screws_hardware_lines"] == [f"{count} \N{MULTIPLICATION SIGN} {text}"
                                           for text, count in hardware]
     assert c["screws_hardware_visible"] is True
-    # a 60 mm high bed: the tall links do not fit, said in the warning colour
+    # a 24 mm deep bed: the link halves wider than that both ways do not fit, said in the
+    # warning colour; the narrower ones go on a plate
     warnings = c["screws_warnings"]
     assert warnings and all("does not fit" in w for w in warnings)
     assert all(w in c["screws_status"] for w in warnings) and c["screws_status_colored"]
     assert c["screws_part_rows"] == c["screws_part_rows_expected"]
-    too_large = [row[0] for row in c["screws_part_rows"] if row[4] == "none (too large)"]
+    too_large = [row[0] for row in c["screws_part_rows"] if row[5] == "none (too large)"]
+    sizes = {row[0]: [float(v) for v in row[1].split(" \N{MULTIPLICATION SIGN} ")]
+             for row in c["screws_part_rows"]}
+    assert too_large == [label for label, (x, y, _) in sizes.items() if min(x, y) > 24.0]
+    assert 0 < len(too_large) < len(sizes)
     assert len(too_large) == len(warnings)
     assert all(any(w.startswith(label + " ") for w in warnings) for label in too_large)
     assert "plate_1.stl" in c["screws_files"] and "plate_1.3mf" not in c["screws_files"]
