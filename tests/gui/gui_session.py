@@ -1072,7 +1072,11 @@ def export_panel(checks):
     checks["cancel_undo_steps"] = doc.UndoCount - undo_settings
     # screws and a narrow bed: the hardware list, parts that do not fit, plates as STL
     panel.set_joint_style("M4")
-    panel.bed_y.setValue(24.0)
+    # a bed as deep as halfway between the narrowest and the widest part: some fit, some not
+    widths = sorted(min(p.size[:2]) for p in printing.prepare_print(doc).parts)
+    checks["screws_bed_y"] = round((widths[0] + widths[-1]) / 2, 1)
+    checks["screws_widths"] = widths
+    panel.bed_y.setValue(checks["screws_bed_y"])
     panel.plate_format.setCurrentIndex(panel.plate_format.findData("stl"))
     folder = os.path.join(OUT, "export_screws")
     panel.folder.setText(folder)

@@ -501,8 +501,10 @@ def test_export_panel_screws_and_a_small_bed(gui_run):
     assert c["screws_hardware_lines"] == [f"{count} \N{MULTIPLICATION SIGN} {text}"
                                           for text, count in hardware]
     assert c["screws_hardware_visible"] is True
-    # a 24 mm deep bed: the link halves wider than that both ways do not fit, said in the
-    # warning colour; the narrower ones go on a plate
+    # a bed halfway between the narrowest and the widest part deep: the parts wider than
+    # that both ways do not fit, said in the warning colour; the narrower go on a plate
+    widths = c["screws_widths"]
+    assert widths[-1] - widths[0] > 1.0, widths
     warnings = c["screws_warnings"]
     assert warnings and all("does not fit" in w for w in warnings)
     assert all(w in c["screws_status"] for w in warnings) and c["screws_status_colored"]
@@ -510,7 +512,8 @@ def test_export_panel_screws_and_a_small_bed(gui_run):
     too_large = [row[0] for row in c["screws_part_rows"] if row[5] == "none (too large)"]
     sizes = {row[0]: [float(v) for v in row[1].split(" \N{MULTIPLICATION SIGN} ")]
              for row in c["screws_part_rows"]}
-    assert too_large == [label for label, (x, y, _) in sizes.items() if min(x, y) > 24.0]
+    assert too_large == [label for label, (x, y, _) in sizes.items()
+                         if min(x, y) > c["screws_bed_y"]]
     assert 0 < len(too_large) < len(sizes)
     assert len(too_large) == len(warnings)
     assert all(any(w.startswith(label + " ") for w in warnings) for label in too_large)
