@@ -399,9 +399,11 @@ class LinkLayout:
         reach_own = max(0.0, float((self.knuckles[1] - self.knuckles[0]) @ out_own))
         reach_next = max(0.0, float((self.knuckles[0] - self.knuckles[1]) @ out_next))
         margin = self.knuckle_radius + BORE_OVERRUN
-        catch_out = max(reach_next, tail_out) + margin
-        if dim.joint_style == "pin" and float((ends[0] - ends[1]) @ out_next) > 0.0:
-            catch_out = BORE_OVERRUN     # the tip's pocket, under an arm that leaves the face
+        # a printed pin's tip comes from inside and stops flush with the face: under an arm
+        # that leaves that face outward its pocket runs BORE_OVERRUN past it, with no
+        # channel (the channel would cut the arm's keel off the bed there)
+        tip_open = dim.joint_style == "pin" and float((ends[0] - ends[1]) @ out_next) > 0.0
+        catch_out = BORE_OVERRUN if tip_open else max(reach_next, tail_out) + margin
         self.pockets = [
             (on_own(own.head_floor),
              on_own(own.hub_second[0] + own.toward * (reach_own + margin))) + hw.head_pocket,
@@ -419,17 +421,13 @@ class LinkLayout:
         # outward keeps the narrow channel (it leaves through the face, sunk by
         # _knuckle_depth for that channel)
         self.channels = []
-        tip_pocket_out = self.pockets[1][1] if dim.joint_style == "pin" else None
-        for start, outer, narrow, arm, axis, knuckle_arm in (
+        for start, outer, narrow, arm, axis, knuckle_arm, none in (
                 (on_own(own.hub_second[0]), self.pockets[0][1], channel_own,
-                 ends[1] - ends[0], z * own.toward, self.knuckles[1] - self.knuckles[0]),
+                 ends[1] - ends[0], out_own, self.knuckles[1] - self.knuckles[0], False),
                 (on_next(nxt.hub_first[0]), self.pockets[1][1], channel_next,
-                 ends[0] - ends[1], -u * nxt.toward, self.knuckles[0] - self.knuckles[1])):
+                 ends[0] - ends[1], out_next, self.knuckles[0] - self.knuckles[1], tip_open)):
             across = _across(knuckle_arm, axis)
-            if float(arm @ axis) > 0.0 and outer is tip_pocket_out:
-                # a printed pin's tip comes from inside and stops flush with the face: its
-                # pocket needs no channel through an arm that leaves the face (the channel
-                # would cut the arm's keel off the bed there)
+            if none:
                 self.channels.append(None)
             elif float(arm @ axis) > 0.0:
                 self.channels.append((start, outer, narrow, across, narrow))
