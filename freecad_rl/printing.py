@@ -12,11 +12,13 @@ import math
 import numpy as np
 
 import FreeCAD as App
+import Mesh
 import MeshPart
 import Part
 from scipy.spatial import ConvexHull
 
 from kinematics.bodies import LAP_SCREW, MEMBRANE, PRINT_SLOPE, SCREWS, LinkLayout
+from kinematics.mesh_refine import refine_to_surface
 from kinematics.print_layout import (MIN_BASE_AREA, STABILITY_MARGIN, Orientation, bed_fit,
                                      choose_orientations, pack_plates, rotation_down,
                                      smallest_footprint, support_area, support_volume)
@@ -33,9 +35,10 @@ __all__ = ["PrintPart", "PrintJob", "prepare_print", "print_frame", "bed_size",
            "hardware_list", "joint_axis", "explode_pins", "assembly_instructions", "insertion_angles", "pin_layout",
            "print_mesh", "PLA_DENSITY", "STL_LINEAR_DEFLECTION"]
 
-#: Largest distance (mm) of the STL triangles from the exact surface.
+#: Largest distance (mm) of the STL triangles from the exact surface (print_mesh refines OCC's
+#: mesh to within twice this), and their largest turn (radians) round a curved face.
 STL_LINEAR_DEFLECTION = 0.01
-STL_ANGULAR_DEFLECTION = 0.1  # radians
+STL_ANGULAR_DEFLECTION = 0.1
 #: Mesh accuracy (mm) of the orientation search (the exported STL is finer).
 ORIENTATION_DEFLECTION = 0.1
 #: How close (mm) to the mesh's lowest point a flat face counts as the base (the mesh's
@@ -199,13 +202,65 @@ class PrintPart:
 
 
 def print_mesh(shape, label):
-    """The STL mesh of a shape (STL_LINEAR_DEFLECTION); ValueError naming `label` if it is
-    not a closed manifold."""
+    """The STL mesh of a shape: OCC's mesh (STL_LINEAR_DEFLECTION, STL_ANGULAR_DEFLECTION)
+    refined where it strays further than 2 STL_LINEAR_DEFLECTION from the exact surface
+    (kinematics.mesh_refine: OCC can join vertices far apart round a narrow curved strip).
+    ValueError naming `label` if it is not a closed manifold."""
     mesh = MeshPart.meshFromShape(Shape=shape, LinearDeflection=STL_LINEAR_DEFLECTION,
-                                  AngularDeflection=STL_ANGULAR_DEFLECTION, Relative=False)
+                                  AngularDeflection=STL_ANGULAR_DEFLECTION, Relative=False,
+                                  Segments=True)
+    points, facets = mesh.Topology
+    labels = np.full(len(facets), -1, dtype=int)
+    for k in range(mesh.countSegments()):
+        labels[list(mesh.getSegment(k))] = k      # segment k: the facets of shape.Faces[k]
+    if (labels < 0).any() or mesh.countSegments() != len(shape.Faces):
+        raise ValueError(f"{label}: the mesh's facets do not map onto the solid's faces")
+    vertices, triangles, _ = refine_to_surface(
+        np.array([[p.x, p.y, p.z] for p in points]), np.array(facets, dtype=int), labels,
+        _SurfaceProjection(shape), 2 * STL_LINEAR_DEFLECTION)
+    if len(triangles) > len(facets):
+        mesh = Mesh.Mesh([[App.Vector(*vertices[i]) for i in t] for t in triangles])
     if not mesh.isSolid() or mesh.hasNonManifolds() or mesh.hasSelfIntersections():
         raise ValueError(f"{label}: the STL mesh is not a closed manifold")
     return mesh
+
+
+class _SurfaceProjection:
+    """project(point, patches) for kinematics.mesh_refine on a solid's faces: onto the face
+    (one patch) or onto the edges two faces share (two patches); None on a plane, a line or
+    where faces meet only at a vertex."""
+
+    def __init__(self, shape):
+        self.faces = shape.Faces
+        self.shared = {}
+
+    def __call__(self, point, patches):
+        vector = App.Vector(*map(float, point))
+        if len(patches) == 1:
+            surface = self.faces[patches[0]].Surface
+            if isinstance(surface, Part.Plane):
+                return None
+            u, v = surface.parameter(vector)
+            return _array(surface.value(u, v))
+        if len(patches) != 2:
+            return None
+        best = None
+        for curve in self._shared_curves(*patches):
+            near = _array(curve.value(curve.parameter(vector)))
+            if best is None or np.linalg.norm(near - point) < np.linalg.norm(best - point):
+                best = near
+        return best
+
+    def _shared_curves(self, i, j):
+        if (i, j) not in self.shared:
+            edges = [e for e in self.faces[i].Edges
+                     if any(e.isSame(g) for g in self.faces[j].Edges)]
+            self.shared[i, j] = [e.Curve for e in edges if not isinstance(e.Curve, Part.Line)]
+        return self.shared[i, j]
+
+
+def _array(vector):
+    return np.array([vector.x, vector.y, vector.z])
 
 
 def _stand(local, rotation, level):

@@ -10,8 +10,8 @@
 # does on the host: tools/setup.sh installs the Python dependencies into FreeCAD 1.0's user
 # data folder (HOME=/root inside the root).  All mounts are made in a private mount and PID
 # namespace (unshare) and are unmounted on exit, failure included; pytest gets its own network
-# namespace, so its Xvfb cannot clash with X displays on the host.  Extra arguments go to
-# pytest.  Needs root (or sudo).
+# namespace, so its Xvfb cannot clash with X displays on the host.  Arguments go to pytest in
+# place of the default test folders (tests/freecad tests/gui).  Needs root (or sudo).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export PATH="$PATH:/usr/local/sbin:/usr/sbin:/sbin"
@@ -189,10 +189,11 @@ in_root --with-checkout /bin/bash -c '
     cd '"$checkout_in_root"'
     echo "=== FreeCAD $(freecadcmd -c "import FreeCAD; print(\".\".join(FreeCAD.Version()[:3]))" \
         2>/dev/null | tail -n 1) ($(. /etc/os-release; echo "$PRETTY_NAME"), $(python3 -V)):" \
-        "tests/freecad tests/gui ==="
+        "${*:-tests/freecad tests/gui} ==="
     tools/setup.sh >/dev/null  # pip needs the network; the tests do not
+    [ "$#" -gt 0 ] || set -- tests/freecad tests/gui
     # own network namespace: X displays (abstract sockets) of the host cannot clash with ours
-    exec unshare --net tools/run.sh /usr/bin/python3 -m pytest --durations=25 tests/freecad tests/gui "$@"
+    exec unshare --net tools/run.sh /usr/bin/python3 -m pytest --durations=25 "$@"
 ' test-freecad1 "$@"
 rc=$?
 set -e

@@ -29,9 +29,10 @@ import pytest
 from scipy.spatial import ConvexHull
 
 import FreeCAD as App
+import Part
 import freecad_rl
 from freecad_rl.link_geometry import half_solids
-from freecad_rl.printing import pin_layout, print_frame
+from freecad_rl.printing import STL_LINEAR_DEFLECTION, pin_layout, print_frame
 from kinematics.bodies import LinkLayout, pocket_frame
 from kinematics.mesh_checks import bed_base, load_mesh, wall_thickness
 from kinematics.slicer import find_slicer
@@ -210,14 +211,32 @@ def _stability_on_all_pads(mesh):
     return inside, math.degrees(math.atan2(inside, com[2] - low))
 
 
+#: How many of each STL's largest triangles test_stl_follows_the_exact_surface measures.
+LARGEST_TRIANGLES = 150
+
+
+def test_stl_follows_the_exact_surface(exported):
+    """The centres of each exported STL's largest triangles lie within 3 STL_LINEAR_DEFLECTION
+    of the part's exact surface (print_mesh refines OCC's mesh, whose triangles across a
+    narrow curved strip, the rib between two lap screw slots on 6R Link5a, cut up to 0.7 mm
+    into the part; a triangle's edges within 2 deflections keep its centre within 3)."""
+    _, folder, job = exported
+    for part in job.parts:
+        mesh = load_mesh(os.path.join(folder, f"{part.label}.stl"))
+        centres = mesh.triangles_center[np.argsort(mesh.area_faces)[-LARGEST_TRIANGLES:]]
+        shell = part.shape.Shells[0]
+        worst = max(shell.distToShape(Part.Vertex(App.Vector(*map(float, c))))[0]
+                    for c in centres)
+        assert worst <= 3 * STL_LINEAR_DEFLECTION, f"{part.label}: {worst:.3f} mm off"
+
+
 def test_walls_are_not_thin(exported):
     """Inward-ray thickness (sharp edges read thin by construction): less than 1 mm^2 below
-    0.4 mm on every pin (measured 0).  Links: the requirement is 1 mm^2; measured, every
-    Bennett half (pins and M3) is under 0.9 mm^2, and 16 of the 24 6R halves; the others
-    read 1.1-1.7 mm^2 (where an arm leaves a face nearly sideways and at the lap screws'
-    holes), and those with a shallow exit (_shallow, which the parts list warns about)
-    2.4-3.1 mm^2 (FreeCAD 0.20; FreeCAD 1.0's OCC meshes read up to 2.0 and 3.9 mm^2).
-    Held here at 2.5 and 4.5 mm^2."""
+    0.4 mm on every pin (measured 0).  Links: the requirement is 1 mm^2; measured (FreeCAD
+    0.20), every Bennett half (pins and M3) is under 0.9 mm^2, and so are the 6R halves but
+    two with pins (Link3b 1.45, Link4b 1.13 mm^2: an arm leaves a hub's end face obliquely)
+    and the three with a shallow exit (_shallow, which the parts list warns about: 2.4-3.1
+    mm^2).  Held here at 2.5 and 4.5 mm^2."""
     _, folder, job = exported
     for part in job.parts:
         result = wall_thickness(load_mesh(os.path.join(folder, f"{part.label}.stl")))

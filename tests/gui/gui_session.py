@@ -1238,7 +1238,7 @@ def panels_in_a_small_window(checks):
             row["help_in_sight"] = eventually(lambda: in_sight(button))
             mouse("press", button, button.rect().center())
             mouse("release", button, button.rect().center())
-            process_events(0.05)
+            eventually(lambda: len(stub.sections) > n, 2.0)
             row["help_sections"] = stub.sections[n:]
             if name == "RL_Animate":  # the control: Enter on the task view presses OK
                 make_default_button()
