@@ -235,8 +235,8 @@ def test_walls_are_not_thin(exported):
     0.4 mm on every pin (measured 0).  Links: the requirement is 1 mm^2; measured (FreeCAD
     0.20), every Bennett half (pins and M3) is under 0.9 mm^2, and so are the 6R halves but
     two with pins (Link3b 1.45, Link4b 1.13 mm^2: an arm leaves a hub's end face obliquely)
-    and the three with a shallow exit (_shallow, which the parts list warns about: 2.4-3.1
-    mm^2).  Held here at 2.5 and 4.5 mm^2."""
+    and three of the four with a shallow exit (_shallow, which the parts list warns about:
+    2.4-3.1 mm^2).  Held here at 2.5 and 4.5 mm^2."""
     _, folder, job = exported
     for part in job.parts:
         result = wall_thickness(load_mesh(os.path.join(folder, f"{part.label}.stl")))

@@ -52,6 +52,22 @@ def key_click(widget, key):
         send_key(widget, key)
 
 
+def mouse_click(widget):
+    """A left click in the middle of `widget` as a user makes it: the mouse moves onto it,
+    then presses and releases (QTest's events where FreeCAD's PySide has it, else events
+    sent to it).  Without the move, FreeCAD 1.0 (Qt 6) loses the first click of a session's
+    panel."""
+    centre = widget.rect().center()
+    if QTest is not None:
+        QTest.mouseMove(widget, centre)
+        process_events(0.05)
+        QTest.mouseClick(widget, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier, centre)
+    else:
+        mouse("move", widget, centre, QtCore.Qt.NoButton)
+        mouse("press", widget, centre)
+        mouse("release", widget, centre)
+
+
 def key_clicks(widget, text):
     if QTest is not None:
         QTest.keyClicks(widget, text)
@@ -1236,8 +1252,7 @@ def panels_in_a_small_window(checks):
             n = len(stub.sections)
             button = panel.help_button
             row["help_in_sight"] = eventually(lambda: in_sight(button))
-            mouse("press", button, button.rect().center())
-            mouse("release", button, button.rect().center())
+            mouse_click(button)
             eventually(lambda: len(stub.sections) > n, 2.0)
             row["help_sections"] = stub.sections[n:]
             if name == "RL_Animate":  # the control: Enter on the task view presses OK

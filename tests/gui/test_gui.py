@@ -5,6 +5,7 @@ task panel opens, OK builds or keeps the change as one undo step, Cancel leaves 
 as it was; the animation runs on its timer; screenshots are decoded here and must not be
 blank.  The session itself is gui_session.py (run by FreeCAD)."""
 
+import json
 import os
 import sys
 
@@ -622,4 +623,4 @@ def test_new_panels_open_with_a_hint(gui_run):
 def test_help_button_of_every_panel(gui_run):
     c = step_checks(gui_run, "panels_in_a_small_window")
     for name, row in c["panels"].items():
-        assert row["help_sections"] == [PANEL_HELP[name]], name
+        assert row["help_sections"] == [PANEL_HELP[name]], f"{name}: {json.dumps(row)}"
