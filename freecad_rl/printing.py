@@ -70,8 +70,12 @@ def _matrix(rotation, offset=(0.0, 0.0, 0.0)):
 
 
 def _mesh_arrays(shape, deflection):
-    mesh = MeshPart.meshFromShape(Shape=shape, LinearDeflection=deflection,
-                                  AngularDeflection=0.3, Relative=False)
+    return _topology(MeshPart.meshFromShape(Shape=shape, LinearDeflection=deflection,
+                                            AngularDeflection=0.3, Relative=False))
+
+
+def _topology(mesh):
+    """(vertices (V, 3) mm, facets (F, 3) vertex indices) of a Mesh.Mesh."""
     points, facets = mesh.Topology
     return np.array([[p.x, p.y, p.z] for p in points]), np.array(facets, dtype=int)
 
@@ -209,15 +213,14 @@ def print_mesh(shape, label):
     mesh = MeshPart.meshFromShape(Shape=shape, LinearDeflection=STL_LINEAR_DEFLECTION,
                                   AngularDeflection=STL_ANGULAR_DEFLECTION, Relative=False,
                                   Segments=True)
-    points, facets = mesh.Topology
+    points, facets = _topology(mesh)
     labels = np.full(len(facets), -1, dtype=int)
     for k in range(mesh.countSegments()):
         labels[list(mesh.getSegment(k))] = k      # segment k: the facets of shape.Faces[k]
     if (labels < 0).any() or mesh.countSegments() != len(shape.Faces):
         raise ValueError(f"{label}: the mesh's facets do not map onto the solid's faces")
-    vertices, triangles, _ = refine_to_surface(
-        np.array([[p.x, p.y, p.z] for p in points]), np.array(facets, dtype=int), labels,
-        _SurfaceProjection(shape), 2 * STL_LINEAR_DEFLECTION)
+    vertices, triangles, _ = refine_to_surface(points, facets, labels, _SurfaceProjection(shape),
+                                               2 * STL_LINEAR_DEFLECTION)
     if len(triangles) > len(facets):
         mesh = Mesh.Mesh([[App.Vector(*vertices[i]) for i in t] for t in triangles])
     if not mesh.isSolid() or mesh.hasNonManifolds() or mesh.hasSelfIntersections():

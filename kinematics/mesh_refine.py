@@ -45,7 +45,7 @@ def refine_to_surface(vertices, triangles, labels, project, tolerance):
     points = [np.asarray(p, dtype=float) for p in vertices]
     tris = [tuple(int(i) for i in t) for t in triangles]
     labs = [int(x) for x in labels]
-    checked = {}           # edge -> True once found within tolerance
+    checked = set()        # edges found within tolerance
     limit = MAX_GROWTH * max(1, len(tris))
     for _ in range(MAX_ROUNDS):
         sides = {}
@@ -54,13 +54,13 @@ def refine_to_surface(vertices, triangles, labels, project, tolerance):
                 sides.setdefault(_edge_key(u, v), []).append(t)
         splits = {}
         for edge, owners in sides.items():
-            if checked.get(edge):
+            if edge in checked:
                 continue
             patches = tuple(sorted({labs[t] for t in owners}))
             middle = (points[edge[0]] + points[edge[1]]) / 2
             target = project(middle, patches)
             if target is None or np.linalg.norm(target - middle) <= tolerance:
-                checked[edge] = True
+                checked.add(edge)
                 continue
             splits[edge] = len(points)
             points.append(np.asarray(target, dtype=float))
