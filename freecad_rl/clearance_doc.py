@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 import FreeCAD as App
+import Part
 
 from kinematics import RationalMechanism
 from kinematics.bodies import JOINT_STYLES, PHYSICAL_DEFAULTS, PhysicalParameters
@@ -131,15 +132,57 @@ class SolidSweep:
         self.angles = []
 
 
+#: Distance (mm) between two parts' boundaries below which they are taken to meet.
+_TOUCHING = 1e-7
+
+
+def _grown(box, by):
+    """A copy of the BoundBox `box` enlarged by `by` mm on every side."""
+    grown = App.BoundBox(box)
+    grown.enlarge(by)
+    return grown
+
+
+def _boundary_gap(a, b, near):
+    """The distance (mm) between the boundaries of solids a and b where it is below `near`
+    (else some value of at least `near`, or inf).  Exact: the distance of two boundaries is
+    that of their closest pair of faces, whose bounding boxes then lie within `near` of each
+    other, so leaving out the faces whose boxes lie farther than `near` from all of the
+    other solid's kept faces loses nothing (and saves most of OCC's face pairs)."""
+    faces_a = [f for f in a.Faces if _grown(f.BoundBox, near).intersect(b.BoundBox)]
+    faces_b = [f for f in b.Faces if _grown(f.BoundBox, near).intersect(a.BoundBox)]
+    if faces_a and faces_b:
+        boxes_b = [f.BoundBox for f in faces_b]
+        faces_a = [f for f in faces_a
+                   if any(_grown(f.BoundBox, near).intersect(box) for box in boxes_b)]
+        boxes_a = [f.BoundBox for f in faces_a]
+        faces_b = [f for f, box in zip(faces_b, boxes_b)
+                   if any(_grown(box, near).intersect(other) for other in boxes_a)]
+    if not (faces_a and faces_b):
+        return math.inf
+    return Part.Compound(faces_a).distToShape(Part.Compound(faces_b))[0]
+
+
+def _one_inside(a, b):
+    """Whether solid a lies inside b or b inside a, for solids whose boundaries do not meet
+    (then they are apart, or one holds the other whole: a vertex of it tells)."""
+    for inner, outer in ((a, b), (b, a)):
+        if not inner.Vertexes or outer.isInside(inner.Vertexes[0].Point, 0.0, True):
+            return True
+    return False
+
+
 def solid_sweep(doc, step=2.0, near=5.0, extra_angles=(), motion=None):
     """Check the printed parts' OCC solids at every `step` degrees of the driving joint and
     at extra_angles (a sampled cross-check of clearance_report, which is certified): common
-    volume of every pair of solid parts (links and pins), distToShape of the pairs that share
-    no joint.  Pairs whose bounding boxes stay `near` mm apart are skipped (they neither
-    overlap nor come closer), and so are, after the first angle, pairs that move as one (a
-    pin and the link that carries it: what they share cannot change).  The assembly is put
-    back where it was.  Returns a SolidSweep; ValueError for a mechanism that is incomplete
-    or out of date."""
+    volume of every pair of solid parts (links and pins) that overlaps, and the distance of
+    the pairs that share no joint.  Pairs whose bounding boxes stay `near` mm apart are
+    skipped (they neither overlap nor come closer), and so are, after the first angle, pairs
+    that move as one (a pin and the link that carries it: what they share cannot change).
+    Distances are exact where they are below `near` (see _boundary_gap); the common volume
+    is computed for the pairs that share a joint (near by design) and wherever two others
+    meet.  The assembly is put back where it was.
+    Returns a SolidSweep; ValueError for a mechanism that is incomplete or out of date."""
     motion, _, _ = current_mechanism(doc, motion)
     parts, joints = zip(*physical_parts(doc, motion))
     if not (isinstance(step, (int, float)) and math.isfinite(step) and 0 < step <= 360):
@@ -157,17 +200,21 @@ def solid_sweep(doc, step=2.0, near=5.0, extra_angles=(), motion=None):
             for i, j in itertools.combinations(range(n), 2):
                 if result.angles[1:] and parts[i].LinkIndex == parts[j].LinkIndex:
                     continue
-                grown = App.BoundBox(shapes[i].BoundBox)
-                grown.enlarge(near)
-                if not grown.intersect(shapes[j].BoundBox):
+                if not _grown(shapes[i].BoundBox, near).intersect(shapes[j].BoundBox):
                     continue
+                if joints[i] & joints[j]:   # near by design: only whether they overlap
+                    gap = None
+                else:
+                    gap = _boundary_gap(shapes[i], shapes[j], near)
+                    if gap > _TOUCHING and not _one_inside(shapes[i], shapes[j]):
+                        if gap < result.gap:
+                            result.gap, result.gap_angle = gap, angle
+                        continue
                 volume = shapes[i].common(shapes[j]).Volume
                 if volume > result.overlap:
                     result.overlap, result.overlap_angle = volume, angle
-                if not joints[i] & joints[j]:
-                    gap = shapes[i].distToShape(shapes[j])[0]
-                    if gap < result.gap:
-                        result.gap, result.gap_angle = gap, angle
+                if gap is not None and 0.0 < result.gap:
+                    result.gap, result.gap_angle = 0.0, angle
     finally:
         motion.Angle = start_angle
         doc.recompute()

@@ -235,11 +235,13 @@ class AnimatePanel(Panel):
                                  f"\N{DEGREE SIGN}: {away} away."), True)
         return found
 
-    def display_rate(self):
-        """Frames shown per second, over the last second (or since Play, if shorter): those
-        the 3D view painted (the model updates without a 3D view)."""
+    def display_rate(self, now=None):
+        """Frames shown per second, over the second before `now` (perf_counter s; default
+        this instant), or since Play if shorter: those the 3D view painted (the model
+        updates without a 3D view)."""
         frames = self.painted.times if self.viewport is not None else self.shown_at
-        now = time.perf_counter()
+        if now is None:
+            now = time.perf_counter()
         recent = [t for t in frames if t >= now - self.RATE_WINDOW]
         since = self._playing_since if self._playing_since is not None else 0.0
         span = min(self.RATE_WINDOW, now - since)
@@ -306,11 +308,12 @@ class AnimatePanel(Panel):
             self._status_at = now
             self.show_rate()
 
-    def show_rate(self):
-        """The status: the display rate and the cost of a model update."""
+    def show_rate(self, now=None):
+        """The status: the display rate at `now` (as display_rate) and the cost of a model
+        update."""
         recent = self.frame_times[-10:]
         cost = sum(recent) / len(recent) if recent else 0.0
-        set_status(self.status, f"{self.display_rate():.1f} frames/s shown (model update "
+        set_status(self.status, f"{self.display_rate(now):.1f} frames/s shown (model update "
                    f"{cost * 1e3:.1f} ms per frame)", True)
 
     def accept(self):

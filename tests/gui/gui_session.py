@@ -463,9 +463,9 @@ def measure_display_rate(panel, motion, seconds=1.6):
         QtGui.QApplication.processEvents()
         samples.append((time.perf_counter(), float(motion.Angle)))
         time.sleep(0.002)
-    panel.show_rate()
-    now = time.perf_counter()
-    text, rate = panel.status.text(), panel.display_rate()
+    now = time.perf_counter()  # one instant for the status and the rate it must show
+    panel.show_rate(now)
+    text, rate = panel.status.text(), panel.display_rate(now)
     panel.pause()
     if viewport is not None:
         viewport.removeEventFilter(counter)

@@ -5,15 +5,18 @@ session_support.py) and hand a test the checks of one step."""
 import json
 import os
 import shutil
+import signal
 import subprocess
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 
 
-def run_session(script, out, env=None, user_cfg=None, timeout=300, screen="1600x1200x24"):
+def run_session(script, out, env=None, user_cfg=None, timeout=900, screen="1600x1200x24"):
     """Run tests/gui/`script` with RL_GUI_OUT=out (and `env`), FreeCAD's user.cfg at
-    `user_cfg` when given; return its results dict.  Fails when no results were written."""
+    `user_cfg` when given; return its results dict.  Fails when no results were written.
+    A session still running after `timeout` seconds (a hang: sessions take 0.5-4 min) is
+    killed with its whole process group (xvfb-run, Xvfb and FreeCAD)."""
     assert shutil.which("xvfb-run"), "xvfb-run is missing (make test installs it)"
     full_env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     full_env.update(RL_GUI_OUT=str(out), RL_GUI_TESTS=HERE, QTWEBENGINE_DISABLE_SANDBOX="1")
@@ -21,11 +24,23 @@ def run_session(script, out, env=None, user_cfg=None, timeout=300, screen="1600x
     command = ["xvfb-run", "-a", "-s", f"-screen 0 {screen}", "freecad"]
     if user_cfg is not None:
         command += ["-u", str(user_cfg)]
-    proc = subprocess.run(command + [os.path.join(HERE, script)], env=full_env,
-                          capture_output=True, text=True, timeout=timeout)
+    proc = subprocess.Popen(command + [os.path.join(HERE, script)], env=full_env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        stdout, stderr = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        stdout, stderr = proc.communicate()
+        stderr += f"\n[the session ran for more than {timeout} s and was killed]"
+    finally:
+        try:   # whatever the session left behind (an Xvfb whose parent died)
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
     results_file = os.path.join(str(out), "results.json")
     assert os.path.exists(results_file), \
-        f"FreeCAD GUI wrote no results:\n{proc.stdout}\n{proc.stderr}"
+        f"FreeCAD GUI wrote no results:\n{stdout}\n{stderr}"
     with open(results_file, encoding="utf-8") as fh:
         return json.load(fh)
 

@@ -32,7 +32,7 @@ def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("animation")
     mechanism = save_mechanism_file(out / "bennett.json", "bennett")
     results = run_session("animation_session.py", out, env={"RL_GUI_MECHANISM": mechanism},
-                          user_cfg=out / "user.cfg", timeout=600)
+                          user_cfg=out / "user.cfg")
     results["out"] = str(out)
     keep_screenshots(results)
     return results

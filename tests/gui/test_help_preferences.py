@@ -20,7 +20,7 @@ from launcher import run_session, save_mechanism_file  # noqa: E402
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("help_prefs")
     user_cfg = out / "user.cfg"
-    results = run_session("help_preferences_session.py", out, user_cfg=user_cfg, timeout=240,
+    results = run_session("help_preferences_session.py", out, user_cfg=user_cfg,
                           env={"RL_GUI_MECHANISM": save_mechanism_file(out / "bennett.json")})
     results["user_cfg"] = str(user_cfg)
     return results

@@ -38,7 +38,7 @@ def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("synthesis")
     results = run_session("synthesis_session.py", out, env={
         "RL_GUI_EXAMPLES": os.path.join(REPO, "examples", "paper_examples.json")},
-        user_cfg=out / "user.cfg", timeout=400)
+        user_cfg=out / "user.cfg")
     keep_screenshots(results)
     return results
 
