@@ -152,6 +152,37 @@ def test_solid_sweep_finds_the_default_design_colliding(doc, bennett):
         freecad_rl.clearance_doc.solid_sweep(doc, step=0.0)
 
 
+def test_boundary_gap_is_occs_distance_below_near():
+    """The sweep's distance from the faces near the other part is OCC's distToShape of the
+    whole solids wherever that is below `near`, and at least `near` elsewhere; a part held
+    whole inside another is told apart from one beside it."""
+    import Part
+    from freecad_rl.clearance_doc import _boundary_gap, _one_inside
+    rng = np.random.default_rng(7)
+    ring = Part.makeCylinder(8, 20).cut(Part.makeCylinder(3.3, 20))
+    ring = ring.fuse(Part.makeBox(30, 4, 4, App.Vector(0, -2, 8)))
+    pin = Part.makeCylinder(3, 30, App.Vector(0, 0, -5)).fuse(Part.makeSphere(4.5))
+    near = 5.0
+    compared = 0
+    for _ in range(40):
+        moved = pin.copy()
+        moved.Placement = App.Placement(App.Vector(*rng.uniform(-25, 25, 3)),
+                                        App.Rotation(*rng.uniform(-180, 180, 3)))
+        if ring.common(moved).Volume > 1e-9:
+            continue
+        exact = ring.distToShape(moved)[0]
+        gap = _boundary_gap(ring, moved, near)
+        if exact < near:
+            assert gap == pytest.approx(exact, abs=1e-9)
+            compared += 1
+        else:
+            assert gap >= near - 1e-9
+        assert not _one_inside(ring, moved)
+    assert compared >= 5
+    inner = Part.makeBox(2, 2, 2, App.Vector(4, -1, 9))   # inside the ring's wall and rib
+    assert _boundary_gap(ring, inner, near) > 0 and _one_inside(ring, inner)
+
+
 def test_automatic_scale_with_collision_free(doc, bennett):
     """scale=None with collision_free=True: the printable scale or a larger one that works,
     recorded in Motion.Scale, and the document certified collision-free."""
