@@ -35,7 +35,7 @@ channel (_knuckle_depth; at most half the hub).  The
 pockets continue outward as channels along the axis as far as the link reaches, cutting
 through whatever of the arm is in the way, so that every pin goes in straight (a printed
 pin's tip pocket under an arm that leaves its face outward has none: the tip stops at the
-face).
+face, against the arm).
 
 Positions along the axes (signed, mm): on axis i, link i's connection point is at z = cp0,
 link i-1's at z = cp1_prev - d (d = d_i); on axis i+1, measured from (a, 0, 0), link i's is at
@@ -346,7 +346,7 @@ class LinkLayout:
     inward), two sides square to `across` (the arm's direction seen along the axis), the
     one towards the arm `reach` from the axis (_channel_reach; else half width); None at
     a printed pin's tip pocket where the arm leaves that face outward (the tip stops at the
-    face: that pocket runs BORE_OVERRUN past it).  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets -
+    face: that pocket ends at the face).  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets -
     channels (from the end face out); split (a SplitLayout, or None with split_reason saying why) how it is
     printed; trap_corner the direction of a corner of the nut trap (None: pocket_frame's).
     pin: the PinLayout of joint i+1, which this link carries.
@@ -400,10 +400,12 @@ class LinkLayout:
         reach_next = max(0.0, float((self.knuckles[0] - self.knuckles[1]) @ out_next))
         margin = self.knuckle_radius + BORE_OVERRUN
         # a printed pin's tip comes from inside and stops flush with the face: under an arm
-        # that leaves that face outward its pocket runs BORE_OVERRUN past it, with no
-        # channel (the channel would cut the arm's keel off the bed there)
+        # that leaves that face outward its pocket ends at the face, with no channel (the
+        # channel would cut the arm's keel off the bed there).  The arm over the face is
+        # the tip's stop, with the lip `play` past the pocket's floor (snapped); a pocket
+        # run on past the face would leave wedges of the arm round its end
         tip_open = dim.joint_style == "pin" and float((ends[0] - ends[1]) @ out_next) > 0.0
-        catch_out = BORE_OVERRUN if tip_open else max(reach_next, tail_out) + margin
+        catch_out = 0.0 if tip_open else max(reach_next, tail_out) + margin
         self.pockets = [
             (on_own(own.head_floor),
              on_own(own.hub_second[0] + own.toward * (reach_own + margin))) + hw.head_pocket,

@@ -50,8 +50,10 @@ MIN_COM_INSIDE = 2.0
 MIN_TIP_ANGLE = 10.0
 THIN = 0.4
 MAX_THIN_AREA = 1.0
-#: What the links reach today (test_walls_are_not_thin).
-MAX_THIN_LINK = 2.5
+#: The limits test_walls_are_not_thin holds the link halves to: the requirement plus the
+#: estimate's spread (wall_thickness's 20000 random samples give 0.9-1.7 mm^2 on one STL
+#: with seeds 0-2, measured), and what the halves with a shallow exit reach today.
+MAX_THIN_LINK = MAX_THIN_AREA + 0.5
 MAX_THIN_LINK_SHALLOW = 4.5
 
 
@@ -232,18 +234,22 @@ def test_stl_follows_the_exact_surface(exported):
 
 def test_walls_are_not_thin(exported):
     """Inward-ray thickness (sharp edges read thin by construction): less than 1 mm^2 below
-    0.4 mm on every pin (measured 0).  Links: the requirement is 1 mm^2; measured (FreeCAD
-    0.20), every Bennett half (pins and M3) is under 0.9 mm^2, and so are the 6R halves but
-    two with pins (Link3b 1.45, Link4b 1.13 mm^2: an arm leaves a hub's end face obliquely)
-    and three of the four with a shallow exit (_shallow, which the parts list warns about:
-    2.4-3.1 mm^2).  Held here at 2.5 and 4.5 mm^2."""
+    0.4 mm on every pin (measured 0).  Link halves: at most 0.9 mm^2 on FreeCAD 0.20 and 1.2
+    on 1.0, whose mesher gives other samples (held at MAX_THIN_LINK), but those with a
+    shallow exit (_shallow, which the parts list warns about: 2.4-3.9 mm^2), held here at
+    4.5 mm^2."""
     _, folder, job = exported
+    areas = {}
     for part in job.parts:
         result = wall_thickness(load_mesh(os.path.join(folder, f"{part.label}.stl")))
-        thin = result.area_below(THIN)
+        areas[part.label] = result.area_below(THIN)
+    print("[thin area below 0.4 mm, mm^2] " + ", ".join(f"{label} {area:.2f}"
+                                                       for label, area in areas.items()))
+    for part in job.parts:
         limit = (MAX_THIN_AREA if part.kind == "pin" else
                  MAX_THIN_LINK_SHALLOW if _shallow(part) else MAX_THIN_LINK)
-        assert thin < limit, f"{part.label}: {thin:.2f} mm^2 thinner than {THIN} mm"
+        assert areas[part.label] < limit, \
+            f"{part.label}: {areas[part.label]:.2f} mm^2 thinner than {THIN} mm"
 
 
 def test_parts_list_has_the_slicers_estimates(exported):
