@@ -199,7 +199,8 @@ def test_head_and_tip_are_flush_with_play_under_them(design):
     """The head's outer face is flush with the second link's end face and the tip (or the
     nut's outer face) with the first link's; each sits in its pocket, between the pocket's
     floor and the end face, half the axial gap from the floor; the pockets run out past the
-    end faces."""
+    end faces, but a printed pin's tip pocket with no channel (under an arm that leaves
+    that face outward: the arm is the tip's stop), which ends at the face."""
     play = design.physical.axial_gap / 2
     for jv in joints(design):
         pin = jv.first.pin
@@ -212,7 +213,10 @@ def test_head_and_tip_are_flush_with_play_under_them(design):
         assert head_out == pytest.approx(end_second, abs=EPS)
         assert catch_out == pytest.approx(end_first, abs=EPS)
         assert head_floor < head_in < head_out <= head_pocket_out - 0.5
-        assert catch_pocket_out + 0.5 <= catch_out + EPS
+        if pin.style == "pin" and jv.first.channels[1] is None:
+            assert catch_pocket_out == pytest.approx(catch_out, abs=EPS)
+        else:
+            assert catch_pocket_out + 0.5 <= catch_out + EPS
         assert catch_out < catch_in < catch_floor
         assert head_in - head_floor == pytest.approx(play, abs=EPS)
         assert catch_floor - catch_in == pytest.approx(play, abs=EPS)
