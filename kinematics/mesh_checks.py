@@ -55,11 +55,11 @@ def load_mesh(path_or_arrays):
 @dataclass(frozen=True)
 class ThicknessResult:
     """Wall thickness at surface samples: `thickness[i]` (mm) at `points[i]` ((N, 3) mm);
-    inf where the ray found no wall (on a closed mesh only by round-off).  Each sample stands
-    for `area_per_sample` mm^2 of surface."""
+    inf where the ray found no wall (on a closed mesh only by round-off).  Sample i stands
+    for `weights[i]` mm^2 of surface (they sum to the mesh's area)."""
     thickness: np.ndarray
     points: np.ndarray
-    area_per_sample: float
+    weights: np.ndarray
 
     @property
     def min_thickness(self):
@@ -67,29 +67,103 @@ class ThicknessResult:
         return float(self.thickness.min())
 
     def area_below(self, limit_mm):
-        """Surface area (mm^2) whose thickness is below `limit_mm`: count * area_per_sample."""
-        return int(np.count_nonzero(self.thickness < limit_mm)) * self.area_per_sample
+        """Surface area (mm^2) whose thickness is below `limit_mm`: the weights of the
+        samples below it."""
+        return float(self.weights[self.thickness < limit_mm].sum())
 
     def thin_regions(self, limit_mm):
         """The sample points ((k, 3) mm) whose thickness is below `limit_mm`."""
         return self.points[self.thickness < limit_mm]
 
 
+#: Samples thinner than this (mm) mark where wall_thickness samples REFINE_FACTOR times
+#: as densely: their faces and the faces that share a vertex with those.
+REFINE_BELOW = 1.0
+REFINE_FACTOR = 16
+#: Most rings of faces round a thin band that wall_thickness samples densely.
+MAX_REFINE_ROUNDS = 12
+
+
 def wall_thickness(mesh, samples=20000, seed=0):
-    """The "inward ray" thickness of a closed mesh at `samples` area-uniform random surface
-    points (fixed `seed`): from each point a ray goes inward, along minus its face's normal,
-    starting RAY_OFFSET mm inside; the distance from the point to the first wall the ray hits
-    (for a solid, the opposite wall) is the local thickness.
+    """The "inward ray" thickness of a closed mesh at about `samples` surface points spread
+    evenly by area (_even_samples, from `seed`): from each point a ray goes inward, along
+    minus its face's normal, starting RAY_OFFSET mm inside; the distance from the point to
+    the first wall the ray hits (for a solid, the opposite wall) is the local thickness.
+    Where a sample is thinner than REFINE_BELOW, the faces round its face are sampled
+    again REFINE_FACTOR times as densely, and those samples stand for them (each for less
+    area); so are the faces round every dense sample thinner than that, ring by ring
+    (at most MAX_REFINE_ROUNDS), so that a thin band is sampled densely to its ends and
+    an area of about 1 mm^2 is counted from some 100 samples.
 
     This is a sampling estimate, not a certificate: a thin spot smaller than the sample
     spacing can be missed.  Sharp convex edges (under 90 degrees) and chamfer tips read thin by
     construction (a ray from just beside such an edge soon leaves through the adjacent face),
     which is why a requirement should count the area below a limit rather than the minimum."""
-    points, face_index = trimesh.sample.sample_surface(mesh, samples, seed=seed)
-    inward = -mesh.face_normals[face_index]
-    hits = _first_hits(mesh.triangles, points + RAY_OFFSET * inward, inward)
-    return ThicknessResult(thickness=hits + RAY_OFFSET, points=points,
-                           area_per_sample=float(mesh.area) / samples)
+    triangles, normals = mesh.triangles, mesh.face_normals
+    areas = np.asarray(mesh.area_faces, dtype=float)
+    rng = np.random.default_rng(seed)
+    points, faces = _even_samples(triangles, areas, samples, rng)
+    thickness = _thickness(triangles, normals, points, faces)
+    weights = np.full(len(points), areas.sum() / samples)
+    density = REFINE_FACTOR * samples / areas.sum()     # dense samples per mm^2
+    refined = np.zeros(len(areas), dtype=bool)
+    thin = faces[thickness < REFINE_BELOW]
+    for _ in range(MAX_REFINE_ROUNDS):
+        # the faces round the thin samples (sharing a vertex with their faces), not yet
+        # sampled densely: the next ring of a thin band, until it ends
+        near = np.zeros(len(mesh.vertices), dtype=bool)
+        near[mesh.faces[np.unique(thin)].ravel()] = True
+        chosen = np.flatnonzero(near[mesh.faces].any(axis=1) & ~refined)
+        if len(chosen) == 0:
+            break
+        refined[chosen] = True
+        now = np.zeros(len(areas), dtype=bool)
+        now[chosen] = True
+        dense = max(1, int(round(density * areas[chosen].sum())))
+        extra, local = _even_samples(triangles[chosen], areas[chosen], dense, rng)
+        extra_faces = chosen[local]
+        extra_thickness = _thickness(triangles, normals, extra, extra_faces)
+        keep = ~now[faces]         # their coarse samples give way to the dense ones
+        points = np.vstack([points[keep], extra])
+        faces = np.concatenate([faces[keep], extra_faces])
+        thickness = np.concatenate([thickness[keep], extra_thickness])
+        weights = np.concatenate([weights[keep],
+                                  np.full(len(extra), areas[chosen].sum() / dense)])
+        thin = extra_faces[extra_thickness < REFINE_BELOW]
+    return ThicknessResult(thickness=thickness, points=points, weights=weights)
+
+
+def _thickness(triangles, normals, points, faces):
+    """Inward-ray thickness (mm) at `points` on the faces `faces` (see wall_thickness)."""
+    inward = -normals[faces]
+    return _first_hits(triangles, points + RAY_OFFSET * inward, inward) + RAY_OFFSET
+
+
+#: Steps of the R2 low-discrepancy sequence (Roberts 2018): 1 / g and 1 / g^2, g the
+#: plastic number (the real root of x^3 = x + 1).
+_PLASTIC = 1.324717957244746
+_R2_STEP = np.array([1.0 / _PLASTIC, 1.0 / _PLASTIC ** 2])
+
+
+def _even_samples(triangles, areas, samples, rng):
+    """(points (samples, 3), face index (samples,)): points spread evenly over the
+    triangles ((F, 3, 3), areas (F,)).  Each face gets its share of the samples by area,
+    rounded systematically (the floors of the running total from a random offset), so it
+    has the floor or the ceiling of its expected count; inside a face the points follow the
+    R2 sequence from a random start of its own, folded into the triangle (a point of the unit square
+    past the diagonal is reflected), which covers every part of the face in proportion to
+    its area."""
+    running = np.concatenate([[0.0], np.cumsum(areas)]) * (samples / areas.sum())
+    marks = np.floor(running + rng.random())
+    counts = np.diff(marks).astype(np.int64)
+    face_index = np.repeat(np.arange(len(areas)), counts)
+    k = np.arange(len(face_index)) - np.repeat(np.cumsum(counts) - counts, counts)
+    uv = (rng.random((len(areas), 2))[face_index] + np.outer(k, _R2_STEP)) % 1.0
+    fold = uv.sum(axis=1) > 1.0
+    uv[fold] = 1.0 - uv[fold]
+    tri = triangles[face_index]
+    points = tri[:, 0] + uv[:, :1] * (tri[:, 1] - tri[:, 0]) + uv[:, 1:] * (tri[:, 2] - tri[:, 0])
+    return points, face_index
 
 
 @dataclass(frozen=True)

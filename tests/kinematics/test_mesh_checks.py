@@ -39,7 +39,7 @@ def test_cube_is_ten_thick_everywhere():
     assert result.points.shape == (2000, 3)
     np.testing.assert_allclose(result.thickness, 10.0, atol=1e-9)
     assert result.min_thickness == pytest.approx(10.0, abs=1e-9)
-    assert result.area_per_sample == pytest.approx(600.0 / 2000)
+    np.testing.assert_allclose(result.weights, 600.0 / 2000)
     assert result.area_below(10.001) == pytest.approx(600.0)
     assert result.area_below(9.999) == 0.0
     assert result.thin_regions(9.999).shape == (0, 3)
@@ -83,6 +83,30 @@ def test_thickness_of_a_slanted_fine_box():
     local = result.points @ rotation[:3, :3]
     across = np.abs(local / (extents / 2)).argmax(axis=1)
     np.testing.assert_allclose(result.thickness, extents[across], atol=1e-6)
+
+
+def test_a_small_thin_area_is_counted_to_a_tenth():
+    """A 1 mm long equilateral prism beside a large box: its three 60 degree edges read
+    thinner than 0.4 mm on a band 0.4 / tan(60 degrees) wide on both faces at each edge
+    (a ray square to one face meets the other x tan(60 degrees) from the edge), 1.39 mm^2
+    in all, where the first samples (3 per mm^2) give only about 4 samples: the dense
+    resampling counts it within 10 % with every seed."""
+    side, length, limit = 10.0, 1.0, 0.4
+    corners = [(100.0, 0.0), (100.0 + side, 0.0), (100.0 + side / 2, side * math.sqrt(3) / 2)]
+    prism = trimesh.Trimesh([(x, y, z) for z in (0.0, length) for x, y in corners],
+                            [(0, 2, 1), (3, 4, 5), (0, 1, 4), (0, 4, 3), (1, 2, 5), (1, 5, 4),
+                             (2, 0, 3), (2, 3, 5)])
+    prism.fix_normals()
+    mesh = _loaded(trimesh.util.concatenate([_box((40, 40, 20)), prism]))
+    expected = 3 * 2 * length * limit / math.tan(math.radians(60))
+    areas = [wall_thickness(mesh, seed=seed).area_below(limit) for seed in range(5)]
+    print(f"[thin area] {expected:.3f} mm^2 expected, by seed " + " ".join(f"{a:.3f}" for a in areas))
+    assert all(abs(area - expected) < 0.1 * expected for area in areas), areas
+    result = wall_thickness(mesh, seed=0)
+    # the faces sampled densely stand for their area, in place of their first samples
+    assert result.weights.sum() == pytest.approx(mesh.area, abs=mesh.area / 20000)
+    on_prism = result.points[:, 0] > 50
+    assert result.weights[on_prism].max() < result.weights[~on_prism].min() / 10
 
 
 def test_base_of_a_box():
