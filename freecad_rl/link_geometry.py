@@ -161,6 +161,18 @@ def _bed_cut(half, size):
     return _oriented_box((size, size, size), corner, x, y, axis)
 
 
+def _keel_foot(half, width, top):
+    """The foot of the half's keel kept under a shallow exit's channel
+    (bodies.PrintHalf.keel_foot): a prism along its piece of the arm, `width` either side
+    of the arm's axis (inside the keel from the bed up: its sides stand vertical, and meet
+    the floor and the bed square), from `top` under the axis plane down past the bed."""
+    start, end = half.arm
+    axis = (end - start) / np.linalg.norm(end - start)
+    low = -half.flat - 1.0
+    return _section_prism([(-width, -top), (width, -top), (width, low), (-width, low)],
+                          start, end, half.horizontal(axis), half.up)
+
+
 def _arm_piece(dim, half):
     """The half's piece of the arm: a rod of arm_radius with a keel down to the bed plane
     whose sides are the rod's tangents at PRINT_SLOPE (bodies.SplitLayout), on half.arm."""
@@ -294,12 +306,20 @@ def half_solids(dim):
         body = _cylinder(*hub).fuse(_arm_piece(dim, half))
         # the channel past the face needs no roof: the half's only material there is the
         # arm, horizontal and narrower than the channel
+        channel = _channel(*layout.channels[k]) if layout.channels[k] else None
+        foot = half.keel_foot(dim.arm_radius)
+        if channel is not None and foot is not None:
+            channel = channel.cut(_keel_foot(half, *foot))
+        # a hex pocket here has a corner horizontal (LinkLayout.trap_corner): its flats
+        # face down, across_flats / 2 under the axis, and need no slot to the bed while
+        # they keep MIN_WALL over it
+        flats_clear = kind == "hex" and pocket_size / 2 + MIN_WALL <= half.flat
         holes = [_cylinder(*bore), _pocket(floor, outer, kind, pocket_size, corner),
-                 _channel(*layout.channels[k]) if layout.channels[k] else None,
+                 channel,
                  _bed_cut(half, size), _lap_cut(layout, half)]
         holes += [_teardrop(bore[0], bore[1], bore[2], half.up, limit),
                   _teardrop(floor, outer, pocket_radius, half.up, limit),
-                  _slot_down(floor, outer, pocket_radius, half)]
+                  None if flats_clear else _slot_down(floor, outer, pocket_radius, half)]
         holes += [_lap_relief(dim, layout, half), _lap_chamfer(dim, layout, half)]
         for screw in layout.split.lap.screws:
             holes.append(_cylinder(*screw.hole))

@@ -55,7 +55,8 @@ __all__ = ["LinkDimensions", "PhysicalParameters", "PHYSICAL_DEFAULTS", "JOINT_S
            "MIN_BORE_LENGTH", "MAX_LENGTH", "MIN_FEATURE", "PIN_FLAT_ANGLE", "pin_flat",
            "PrintHalf", "LapJoint", "LapScrew", "SplitLayout", "LAP_SCREW", "LAP_LENGTH",
            "LAP_MIN_LENGTH",
-           "KEEL_LIMIT", "PRINT_SLOPE", "CHANNEL_GAP", "MEMBRANE", "SHALLOW_EXIT"]
+           "KEEL_LIMIT", "PRINT_SLOPE", "CHANNEL_GAP", "MEMBRANE", "SHALLOW_EXIT", "FLOOR_GAP",
+           "KEEL_FOOT_INSET"]
 
 #: Largest length (mm, either sign) of any dimension: 10 m.  Beyond it OCC's booleans slow
 #: to a halt (and no printer prints it).
@@ -71,6 +72,11 @@ KNUCKLE_FACTOR = 1.15
 #: An arm that leaves the end face of a hub with a channel at less than this angle (degrees)
 #: to the axis has its root cut by the channel (LinkLayout.shallow_exits).
 SHALLOW_EXIT = 65.0
+#: Room (mm) between the hardware's pocket and the floor of a shallow exit's channel
+#: (PrintHalf.floor), and how far inside the keel's sides on the bed the keel's foot under
+#: it stands.
+FLOOR_GAP = 0.05
+KEEL_FOOT_INSET = 0.05
 #: A channel past an end face reaches on past an arm that leaves it inward when the cosine
 #: of the arm's angle to the face's normal is below minus this (_channel_reach).
 REACH_MIN_COSINE = 0.15
@@ -488,11 +494,23 @@ class PrintHalf:
     is printed), flat (the bed plane lies `flat` below the plane of its hub's axis and the
     arm, which both lie horizontal), knuckle (the arm's end on the hub's axis, a point of
     that plane), arm (start, end) of its piece of the arm, keep (+1 or -1: the side of the
-    lap plane, along LapJoint.normal, that it keeps in the lap)."""
+    lap plane, along LapJoint.normal, that it keeps in the lap); floor: None, or the depth
+    (mm under that plane) down to which the channel past its hub's end face cuts where the
+    arm's keel crosses it (a shallow exit, see keel_foot): below it the keel's foot stays,
+    as wide as the keel is on the bed, and joins the arm's keel to the hub's base."""
 
-    def __init__(self, side, up, flat, knuckle, arm, keep):
+    def __init__(self, side, up, flat, knuckle, arm, keep, floor=None):
         self.side, self.up, self.flat, self.knuckle = side, up, float(flat), knuckle
         self.arm, self.keep = arm, keep
+        self.floor = None if floor is None else float(floor)
+
+    def keel_foot(self, arm_radius):
+        """(half width, top depth) of the keel's foot kept under a shallow exit's channel
+        (mm: KEEL_FOOT_INSET inside the keel's sides on the bed, so its sides stand
+        vertical inside the keel, and `floor` under the axis plane), or None."""
+        if self.floor is None:
+            return None
+        return _keel_width(arm_radius, self.flat) - KEEL_FOOT_INSET, self.floor
 
     def down(self):
         return -self.up
@@ -592,6 +610,13 @@ def _keel_limit(slope_deg, capsule_factor):
 KEEL_LIMIT = _keel_limit(PRINT_SLOPE, KNUCKLE_FACTOR)
 
 
+def _keel_width(arm_radius, flat):
+    """Half width (mm) on a bed `flat` under the axis of a PRINT_SLOPE keel under a rod of
+    `arm_radius` (see _keel_limit): (A - flat) / tan(slope), A = arm_radius / cos(slope)."""
+    slope = math.radians(PRINT_SLOPE)
+    return max(0.0, (arm_radius / math.cos(slope) - flat) / math.tan(slope))
+
+
 def _across(direction, axis):
     """Unit vector square to `axis` nearest to `direction` (any if they are parallel)."""
     axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
@@ -656,9 +681,19 @@ def _split(layout, dim, hw, z, u):
                and -head_in + n - nut_in >= LAP_ENGAGEMENT]
     if not fitting:
         return None, f"no standard M2 screw fits the lap of a {dim.arm_radius:g} mm arm"
-    halves = (PrintHalf("own", n_own, flat, k_own, (k_own, centre + a * (lap_length / 2)), -1),
+    floors = [None, None]
+    for k, _ in layout.shallow_exits():
+        # the pocket's reach under the axis: a round one's radius; the nut trap has a
+        # corner horizontal in its half (LinkLayout.trap_corner), so its flats face down
+        _, _, kind, size = layout.pockets[k]
+        depth = (size / 2 if kind == "hex" else size) + FLOOR_GAP
+        if flat - depth >= MIN_WALL and _keel_width(dim.arm_radius, flat) > KEEL_FOOT_INSET \
+                + MIN_WALL / 2:
+            floors[k] = depth
+    halves = (PrintHalf("own", n_own, flat, k_own, (k_own, centre + a * (lap_length / 2)), -1,
+                        floors[0]),
               PrintHalf("next", n_next, flat, k_next, (centre - a * (lap_length / 2), k_next),
-                        +1))
+                        +1, floors[1]))
     screws = [LapScrew(centre + a * offset, normal, a, cap + 1.0, fitting[-1], head_out,
                        nut_out) for offset in (-lap_length / 4, lap_length / 4)]
     return SplitLayout(halves, LapJoint(centre, a, normal, lap_length, screws)), None

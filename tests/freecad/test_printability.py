@@ -147,6 +147,16 @@ def _shallow(part):
     return {hub for hub, _ in layout.shallow_exits() if part.half in (None, "ab"[hub])}
 
 
+def _on_two_pads(part):
+    """Whether a link half with a shallow exit (_shallow) stands on two pads: its channel
+    cuts the arm's keel through to the bed, where no keel's foot is kept under it
+    (PrintHalf.floor: the pocket leaves MIN_WALL over the bed only for M3 and M4)."""
+    if not _shallow(part):
+        return False
+    layout = LinkLayout(part.source.Proxy.dimensions(part.source))
+    return any(layout.split.halves[hub].floor is None for hub in _shallow(part))
+
+
 def test_no_support_inside_a_hole(exported):
     """No support extrusion inside a bore, pocket, slot or channel, except in the pocket
     and channel of a shallow exit (_shallow), which the parts list warns about."""
@@ -191,9 +201,10 @@ def test_each_part_stands_on_one_flat_base(exported):
         mesh = load_mesh(os.path.join(folder, f"{part.label}.stl"))
         base = bed_base(mesh)
         assert base.largest_area >= MIN_BASE, part.label
-        if _shallow(part):
-            # a shallow exit (_shallow) leaves a piece of keel on the bed apart from the
-            # base: the part stands on both, so its stability is that of their hull
+        if _on_two_pads(part):
+            # a shallow exit whose channel cuts the keel through (_on_two_pads) leaves a
+            # piece of it on the bed apart from the base: the part stands on both, so its
+            # stability is that of their hull
             inside, tip = _stability_on_all_pads(mesh)
             assert inside >= MIN_COM_INSIDE and tip >= MIN_TIP_ANGLE, (part.label, inside, tip)
             continue

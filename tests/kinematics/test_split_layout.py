@@ -16,7 +16,7 @@ import pytest
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
     os.path.abspath(__file__)))), "examples"))
 
-from kinematics.bodies import (JOINT_STYLES, KEEL_LIMIT, KNUCKLE_FACTOR,  # noqa: E402
+from kinematics.bodies import (FLOOR_GAP, JOINT_STYLES, KEEL_LIMIT, KNUCKLE_FACTOR,  # noqa: E402
                                LAP_LENGTH, LAP_MIN_LENGTH, LAP_SCREW, MIN_WALL, PRINT_SLOPE, SCREW_LENGTHS,
                                LinkDimensions, LinkLayout, PhysicalParameters, _keel_limit,
                                link_dimensions, pocket_frame)
@@ -157,3 +157,49 @@ def test_a_short_arm_is_printed_in_one_piece_and_says_why():
     layout = LinkLayout(LinkDimensions(**values))
     assert layout.split is None and "lap" in layout.split_reason
     assert LAP_SCREW["name"] == "M2"
+
+
+def test_a_shallow_exit_keeps_the_keels_foot_where_the_pocket_leaves_a_wall(layouts):
+    """Under a shallow exit's channel (LinkLayout.shallow_exits) the keel's foot stays
+    (PrintHalf.floor) wherever the pocket, with FLOOR_GAP, leaves MIN_WALL over the bed: the
+    nut trap's flats face down (a corner horizontal), a round pocket reaches its radius.
+    The foot stands inside the keel on the bed and under the pocket."""
+    for dim, layout in layouts:
+        shallow = {hub for hub, _ in layout.shallow_exits()}
+        for k, half in enumerate(layout.split.halves):
+            if k not in shallow:
+                assert half.floor is None
+                continue
+            _, _, kind, size = layout.pockets[k]
+            if kind == "hex":
+                corner = layout.trap_corner
+                assert abs(float(corner @ half.up)) < 1e-9   # flats face up and down
+            reach = size / 2 if kind == "hex" else size
+            room = half.flat - reach - FLOOR_GAP
+            if room < MIN_WALL:
+                assert half.floor is None
+                continue
+            assert half.floor == pytest.approx(reach + FLOOR_GAP)
+            width, top = half.keel_foot(dim.arm_radius)
+            slope = math.radians(PRINT_SLOPE)
+            keel = (dim.arm_radius / math.cos(slope) - half.flat) / math.tan(slope)
+            assert 0 < width < keel and top == half.floor
+            assert half.flat - top >= MIN_WALL
+
+
+def test_the_6r_with_m3_screws_keeps_a_foot_under_every_shallow_exit():
+    """The collision-free 6R of make demo with M3 screws has three shallow exits (Link0's
+    first hub, Link2's and Link3's second): each keeps its keel's foot."""
+    from kinematics.collision_free import collision_free_design
+    physical = PhysicalParameters(joint_style="M3")
+    mechanism = six_r_mechanism()
+    found = collision_free_design(mechanism, SIX_R_DEMO_SCALE, physical)
+    dims = link_dimensions(mechanism.get_design(found.scale, 41.0).dh,
+                           found.connection_points, physical)
+    floors = []
+    for i, dim in enumerate(dims):
+        layout = LinkLayout(dim)
+        for hub, _ in layout.shallow_exits():
+            floors.append((i, hub, layout.split.halves[hub].floor))
+    assert [(i, hub) for i, hub, _ in floors] == [(0, 0), (2, 1), (3, 1)]
+    assert all(floor is not None for _, _, floor in floors)
