@@ -149,17 +149,22 @@ def _boundary_gap(a, b, near):
     that of their closest pair of faces, whose bounding boxes then lie within `near` of each
     other, so leaving out the faces whose boxes lie farther than `near` from all of the
     other solid's kept faces loses nothing (and saves most of OCC's face pairs)."""
-    faces_a = [f for f in a.Faces if _grown(f.BoundBox, near).intersect(b.BoundBox)]
-    faces_b = [f for f in b.Faces if _grown(f.BoundBox, near).intersect(a.BoundBox)]
-    if faces_a and faces_b:
-        boxes_b = [f.BoundBox for f in faces_b]
-        faces_a = [f for f in faces_a
-                   if any(_grown(f.BoundBox, near).intersect(box) for box in boxes_b)]
-        boxes_a = [f.BoundBox for f in faces_a]
-        faces_b = [f for f, box in zip(faces_b, boxes_b)
-                   if any(_grown(box, near).intersect(other) for other in boxes_a)]
+    def near_the_box(shape, other):
+        """(face, its box, that box grown by `near`) of the faces of shape near other's box."""
+        limit, kept = other.BoundBox, []
+        for face in shape.Faces:
+            box = face.BoundBox
+            grown = _grown(box, near)
+            if grown.intersect(limit):
+                kept.append((face, box, grown))
+        return kept
+
+    faces_a, faces_b = near_the_box(a, b), near_the_box(b, a)
+    faces_a = [fa for fa in faces_a if any(fa[2].intersect(fb[1]) for fb in faces_b)]
+    faces_b = [fb for fb in faces_b if any(fb[2].intersect(fa[1]) for fa in faces_a)]
     if not (faces_a and faces_b):
         return math.inf
+    faces_a, faces_b = [fa[0] for fa in faces_a], [fb[0] for fb in faces_b]
     return Part.Compound(faces_a).distToShape(Part.Compound(faces_b))[0]
 
 
