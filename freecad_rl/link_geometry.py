@@ -15,7 +15,8 @@ import FreeCAD as App
 import Part
 
 from kinematics.bodies import (LinkDimensions, LinkLayout, MIN_WALL, PRINT_SLOPE,
-                              check_dimensions, pocket_frame)
+                              check_dimensions, keel_width, pocket_frame,
+                              pocket_reach_down)
 
 __all__ = ["LinkDimensions", "link_solid", "half_solids", "pin_solid", "teardrop_roofs",
            "check_dimensions", "MIN_WALL", "TEARDROP_TILT"]
@@ -187,7 +188,7 @@ def _arm_piece(dim, half):
         return rod
     apex = r / math.cos(slope)
     below = min(0.5, (apex - half.flat) / 2)               # past the bed plane (cut off)
-    width = (apex - half.flat - below) / math.tan(slope)
+    width = keel_width(r, half.flat + below)
     keel = _section_prism([(0.0, 0.0), (tx, -ty), (width, -half.flat - below),
                            (-width, -half.flat - below), (-tx, -ty)],
                           start, end, side, half.up)
@@ -310,10 +311,10 @@ def half_solids(dim):
         foot = half.keel_foot(dim.arm_radius)
         if channel is not None and foot is not None:
             channel = channel.cut(_keel_foot(half, *foot))
-        # a hex pocket here has a corner horizontal (LinkLayout.trap_corner): its flats
-        # face down, across_flats / 2 under the axis, and need no slot to the bed while
+        # the nut trap's flats face down (pocket_reach_down): no slot to the bed while
         # they keep MIN_WALL over it
-        flats_clear = kind == "hex" and pocket_size / 2 + MIN_WALL <= half.flat
+        flats_clear = (kind == "hex"
+                       and pocket_reach_down(layout.pockets[k]) + MIN_WALL <= half.flat)
         holes = [_cylinder(*bore), _pocket(floor, outer, kind, pocket_size, corner),
                  channel,
                  _bed_cut(half, size), _lap_cut(layout, half)]

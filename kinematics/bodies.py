@@ -56,7 +56,7 @@ __all__ = ["LinkDimensions", "PhysicalParameters", "PHYSICAL_DEFAULTS", "JOINT_S
            "PrintHalf", "LapJoint", "LapScrew", "SplitLayout", "LAP_SCREW", "LAP_LENGTH",
            "LAP_MIN_LENGTH",
            "KEEL_LIMIT", "PRINT_SLOPE", "CHANNEL_GAP", "MEMBRANE", "SHALLOW_EXIT", "FLOOR_GAP",
-           "KEEL_FOOT_INSET"]
+           "KEEL_FOOT_INSET", "keel_width", "pocket_reach_down"]
 
 #: Largest length (mm, either sign) of any dimension: 10 m.  Beyond it OCC's booleans slow
 #: to a halt (and no printer prints it).
@@ -510,7 +510,7 @@ class PrintHalf:
         vertical inside the keel, and `floor` under the axis plane), or None."""
         if self.floor is None:
             return None
-        return _keel_width(arm_radius, self.flat) - KEEL_FOOT_INSET, self.floor
+        return keel_width(arm_radius, self.flat) - KEEL_FOOT_INSET, self.floor
 
     def down(self):
         return -self.up
@@ -610,11 +610,19 @@ def _keel_limit(slope_deg, capsule_factor):
 KEEL_LIMIT = _keel_limit(PRINT_SLOPE, KNUCKLE_FACTOR)
 
 
-def _keel_width(arm_radius, flat):
-    """Half width (mm) on a bed `flat` under the axis of a PRINT_SLOPE keel under a rod of
+def keel_width(arm_radius, flat):
+    """Half width (mm) `flat` under the axis of a PRINT_SLOPE keel under a rod of
     `arm_radius` (see _keel_limit): (A - flat) / tan(slope), A = arm_radius / cos(slope)."""
     slope = math.radians(PRINT_SLOPE)
     return max(0.0, (arm_radius / math.cos(slope) - flat) / math.tan(slope))
+
+
+def pocket_reach_down(pocket):
+    """How far (mm) a pocket (floor, outer, kind, size) of a printed half reaches under its
+    axis: a round one its radius; the nut trap, which has a corner horizontal in its half
+    (LinkLayout.trap_corner) and so its flats down, half its width across flats."""
+    _, _, kind, size = pocket
+    return size / 2 if kind == "hex" else size
 
 
 def _across(direction, axis):
@@ -683,11 +691,9 @@ def _split(layout, dim, hw, z, u):
         return None, f"no standard M2 screw fits the lap of a {dim.arm_radius:g} mm arm"
     floors = [None, None]
     for k, _ in layout.shallow_exits():
-        # the pocket's reach under the axis: a round one's radius; the nut trap has a
-        # corner horizontal in its half (LinkLayout.trap_corner), so its flats face down
-        _, _, kind, size = layout.pockets[k]
-        depth = (size / 2 if kind == "hex" else size) + FLOOR_GAP
-        if flat - depth >= MIN_WALL and _keel_width(dim.arm_radius, flat) > KEEL_FOOT_INSET \
+        depth = pocket_reach_down(layout.pockets[k]) + FLOOR_GAP
+        # a MIN_WALL floor over the bed, and a foot at least MIN_WALL wide
+        if flat - depth >= MIN_WALL and keel_width(dim.arm_radius, flat) > KEEL_FOOT_INSET \
                 + MIN_WALL / 2:
             floors[k] = depth
     halves = (PrintHalf("own", n_own, flat, k_own, (k_own, centre + a * (lap_length / 2)), -1,
