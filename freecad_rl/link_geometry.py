@@ -83,14 +83,22 @@ def _section_prism(outline, start, end, x, y):
     return face.extrude(_vector(end) - _vector(start))
 
 
-def _channel(start, end, half_width, across, reach):
-    """A channel past an end face (bodies.LinkLayout.channels): a prism of `half_width`
-    round the axis from start to end, two sides square to `across`, the one towards +across
-    `reach` from the axis."""
-    axis = (end - start) / np.linalg.norm(end - start)
+def _channel(start, end, half_width, across, reach, flare):
+    """A channel past an end face (bodies.LinkLayout.channels): `half_width` round the
+    axis from start to end, two sides square to `across`, the one towards +across `reach`
+    from the axis at `start` and `flare` mm farther per mm towards `end`."""
+    length = float(np.linalg.norm(end - start))
+    side = np.cross((end - start) / length, across)
     h = half_width
-    return _section_prism([(-h, -h), (reach, -h), (reach, h), (-h, h)], start, end, across,
-                          np.cross(axis, across))
+    if flare == 0.0:
+        return _section_prism([(-h, -h), (reach, -h), (reach, h), (-h, h)], start, end,
+                              across, side)
+    sections = []
+    for centre, far in ((start, reach), (end, reach + flare * length)):
+        corners = [_vector(centre + across * a + side * b)
+                   for a, b in ((-h, -h), (far, -h), (far, h), (-h, h))]
+        sections.append(Part.makePolygon(corners + [corners[0]]))
+    return Part.makeLoft(sections, True, True)
 
 
 def _teardrop(start, end, radius, up, limit):

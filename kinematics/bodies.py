@@ -86,6 +86,9 @@ CHANNEL_GAP = 0.3
 BORE_OVERRUN = 0.5
 #: Shortest length (mm) of bore left under a pocket.
 MIN_BORE_LENGTH = 1.0
+#: Sharpest edge (degrees, through the material) that a channel's side may leave where it
+#: cuts an arm over the end face (_knuckle_depth).
+WEDGE_MIN = 80.0
 #: The snap tip of a pin (mm): the lip's cylindrical part, the whole tip (lip and lead-in
 #: cone), how much thinner than the pin the cone ends, and the shortest slot (from the
 #: lip's inner face to the slot's root: with the default cells the strain is then 1.0 % and
@@ -347,10 +350,11 @@ class LinkLayout:
     a corner towards the x axis of the pocket's frame, see `pocket_frame`).  knuckles: the two
     sphere centres (the ends of the arm, on the joint axes inside the hubs), knuckle_radius
     their radius; arm (start, end, radius); channels (start, end, half width, across,
-    reach): square holes from each end face out along the pocket, CHANNEL_GAP wider (each
-    way) than the arm's capsule (as wide as the hub where the arm leaves sideways or
+    reach, flare): square holes from each end face out along the pocket, CHANNEL_GAP wider
+    (each way) than the arm's capsule (as wide as the hub where the arm leaves sideways or
     inward), two sides square to `across` (the arm's direction seen along the axis), the
-    one towards the arm `reach` from the axis (_channel_reach; else half width); None at
+    one towards the arm `reach` from the axis at the face (_channel_reach; else half width)
+    and `flare` mm farther per mm out (_channel_flare; 0 where the arm leaves outward); None at
     a printed pin's tip pocket where the arm leaves that face outward (the tip stops at the
     face: that pocket ends at the face).  The link solid is (hub_own + hub_next + arm + knuckles) - bores - pockets -
     channels (from the end face out); split (a SplitLayout, or None with split_reason saying why) how it is
@@ -385,32 +389,34 @@ class LinkLayout:
             (on_next(nxt.hub_first[0] - nxt.toward * BORE_OVERRUN),
              on_next(nxt.hub_first[1] + nxt.toward * BORE_OVERRUN), hw.bore_radius)]
         # the arm's ends: on the axes, sunk into the hubs as far as the arm needs to stay
-        # joined to its hub round the channel past the end face
+        # joined to its hub round the channel past the end face (_knuckle_depth)
         ends = (on_own(dim.cp0), on_next(dim.cp1))
+        out_own, out_next = z * own.toward, -u * nxt.toward
         channel_own = max(_Hardware.pocket_radius(hw.head_pocket),
                           self.knuckle_radius + CHANNEL_GAP)
         channel_next = max(_Hardware.pocket_radius(hw.catch_pocket),
                            self.knuckle_radius + CHANNEL_GAP)
-        depth_own = _knuckle_depth(ends[1] - ends[0], z * own.toward, channel_own,
-                                   dim.arm_radius)
-        depth_next = _knuckle_depth(ends[0] - ends[1], -u * nxt.toward, channel_next,
-                                    dim.arm_radius)
+        # a printed pin's tip comes from inside and stops flush with the face: under an arm
+        # that leaves that face outward its pocket ends at the face, with no channel (the
+        # channel would cut the arm's keel off the bed there).  The arm over the face is
+        # the tip's stop, with the lip `play` past the pocket's floor (snapped); a pocket
+        # run on past the face would leave wedges of the arm round its end.  That arm's
+        # knuckle stays on the face: the face cuts its sphere through the centre, square
+        tip_open = dim.joint_style == "pin" and float((ends[0] - ends[1]) @ out_next) > 0.0
+        keel = keel_width(dim.arm_radius, half_flat(dim))
+        depth_own = _knuckle_depth(ends[1] - ends[0], out_own, channel_own, dim.arm_radius,
+                                   keel)
+        depth_next = 0.0 if tip_open else _knuckle_depth(ends[0] - ends[1], out_next,
+                                                         channel_next, dim.arm_radius, keel)
         self.knuckles = (on_own(dim.cp0 - own.toward * min(depth_own, own.hub_length / 2)),
                          on_next(dim.cp1 + nxt.toward * min(depth_next, nxt.hub_length / 2)))
         self.arm = (self.knuckles[0], self.knuckles[1], dim.arm_radius)
         # the pockets open into channels along the axis, out as far as this link reaches,
         # so the pin goes in straight (and the tail of a screw has room)
         tail_out = max(0.0, -nxt.toward * (nxt.tail - nxt.hub_first[0]))
-        out_own, out_next = z * own.toward, -u * nxt.toward
         reach_own = max(0.0, float((self.knuckles[1] - self.knuckles[0]) @ out_own))
         reach_next = max(0.0, float((self.knuckles[0] - self.knuckles[1]) @ out_next))
         margin = self.knuckle_radius + BORE_OVERRUN
-        # a printed pin's tip comes from inside and stops flush with the face: under an arm
-        # that leaves that face outward its pocket ends at the face, with no channel (the
-        # channel would cut the arm's keel off the bed there).  The arm over the face is
-        # the tip's stop, with the lip `play` past the pocket's floor (snapped); a pocket
-        # run on past the face would leave wedges of the arm round its end
-        tip_open = dim.joint_style == "pin" and float((ends[0] - ends[1]) @ out_next) > 0.0
         catch_out = 0.0 if tip_open else max(reach_next, tail_out) + margin
         self.pockets = [
             (on_own(own.head_floor),
@@ -438,11 +444,12 @@ class LinkLayout:
             if none:
                 self.channels.append(None)
             elif float(arm @ axis) > 0.0:
-                self.channels.append((start, outer, narrow, across, narrow))
+                self.channels.append((start, outer, narrow, across, narrow, 0.0))
             else:
                 wide = max(narrow, dim.hub_radius)
                 self.channels.append((start, outer, wide, across,
-                                      _channel_reach(arm, axis, self.knuckle_radius, wide)))
+                                      _channel_reach(arm, axis, self.knuckle_radius, wide),
+                                      _channel_flare(knuckle_arm, axis)))
         self.split, self.split_reason = _split(self, dim, hw, z, u)
         self.trap_corner = (None if self.split is None or dim.joint_style == "pin"
                             else self.split.halves[1].horizontal(u))
@@ -610,6 +617,14 @@ def _keel_limit(slope_deg, capsule_factor):
 KEEL_LIMIT = _keel_limit(PRINT_SLOPE, KNUCKLE_FACTOR)
 
 
+def half_flat(dim):
+    """How far (mm) under the plane of its hub's axis and the arm a printed half's bed lies:
+    as deep as the arm's keel stays inside its capsule (KEEL_LIMIT) and the hub's flat
+    leaves PRINT_SLOPE walls, less 0.02 mm."""
+    return (min(KEEL_LIMIT * dim.arm_radius,
+                dim.hub_radius * math.cos(math.radians(PRINT_SLOPE))) - 0.02)
+
+
 def keel_width(arm_radius, flat):
     """Half width (mm) `flat` under the axis of a PRINT_SLOPE keel under a rod of
     `arm_radius` (see _keel_limit): (A - flat) / tan(slope), A = arm_radius / cos(slope)."""
@@ -662,8 +677,7 @@ def _split(layout, dim, hw, z, u):
     n_own, n_next = across(z), across(u)
     if float(n_own @ n_next) < 0.0:
         n_next = -n_next
-    flat = (min(KEEL_LIMIT * dim.arm_radius,
-                dim.hub_radius * math.cos(math.radians(PRINT_SLOPE))) - 0.02)
+    flat = half_flat(dim)
     if flat < hw.bore_radius + MIN_WALL:
         return None, (f"the bore ({hw.bore_radius:g} mm) is too wide for a flat "
                       f"{flat:.2f} mm under the axis")
@@ -726,13 +740,40 @@ def _channel_reach(arm, outward, knuckle_radius, half_width):
     return max(half_width, knuckle_radius / -c + CHANNEL_GAP)
 
 
-def _knuckle_depth(arm, outward, channel_radius, arm_radius):
-    """How deep (mm) under its hub's end face an arm must start so that, beside the channel
-    of `channel_radius` round the axis, a strip of it MIN_BORE_LENGTH wide still lies inside
-    the hub: arm the vector along the arm, outward the unit vector out of the end face.
-    The arm's deepest surface line at distance r from the axis is c (r - w c) / s - w s
-    above its start (c, s the cosine and sine of the arm's angle to `outward`, w the arm
-    radius); it must be MIN_BORE_LENGTH under the face at r = channel_radius + that strip."""
+def _channel_flare(arm, outward):
+    """How far (mm per mm out from the face) the side towards an arm that leaves inward
+    moves away from the axis: tan asin |c| (c the cosine of the arm's angle to `outward`),
+    so that the side stands square to the arm and cuts it with edges of 90 degrees, not
+    90 less asin |c| (where the arm stands over the face beyond the reach, _channel_reach).
+    The channel only widens outward: the pin's straight path stays clear."""
+    length = float(np.linalg.norm(arm))
+    c = float(arm @ outward) / length if length > 1e-12 else 0.0
+    if c >= 0.0:
+        return 0.0
+    return -c / math.sqrt(max(1e-12, 1.0 - c * c))
+
+
+def _knuckle_depth(arm, outward, channel_radius, arm_radius, keel=0.0):
+    """How deep (mm) under its hub's end face an arm must start: arm the vector along the
+    arm, outward the unit vector out of the end face, channel_radius the distance from the
+    axis of the channel's side towards the arm.  The larger of two depths:
+
+    * joined: beside the channel, a strip of the arm MIN_BORE_LENGTH wide still lies
+      inside the hub.  The arm's surface line at offset e (mm, from its axis, in its plane
+      with the axis, away from the axis) crosses the cylinder r from the axis at
+      r c / s - e / s - depth above the face (c, s the cosine and sine of the arm's angle
+      to `outward`); with e = w (the arm's radius, its deepest line) and r = channel_radius
+      + MIN_BORE_LENGTH it must be MIN_BORE_LENGTH under the face;
+    * no wedge: the channel's side (parallel to the axis) meets the arm's surface line at
+      angle phi round the arm (offset e = w cos phi) at an edge of acos(c cos phi) through
+      the material, acute for cos phi > 0.  Every line whose edge would be sharper than
+      WEDGE_MIN (cos phi > cos(WEDGE_MIN) / c) crosses the side under the face (r =
+      channel_radius, e = w cos(WEDGE_MIN) / c), inside the hub: the edges left over the
+      face are at least WEDGE_MIN;
+    * keel joined: the foot of the arm's keel (`keel` mm either side of the arm's axis on
+      the bed of a printed half, keel_width) reaches MIN_WALL past the channel's side at
+      the face (x = depth tan + keel / cos there), so that it is joined to the hub's base
+      (on the bed under the face) in one piece."""
     length = float(np.linalg.norm(arm))
     if length < 1e-12:
         return 0.0
@@ -741,10 +782,13 @@ def _knuckle_depth(arm, outward, channel_radius, arm_radius):
     if c <= 0.0:
         return 0.0          # the arm leaves sideways or inward: its lower half is in the hub
     w = arm_radius
-    r = channel_radius + MIN_BORE_LENGTH
     if sin < 1e-9:
         return math.inf     # straight out along the axis: as deep as the hub allows
-    return max(0.0, MIN_BORE_LENGTH + c * (r - w * c) / sin - w * sin)
+    joined = MIN_BORE_LENGTH + ((channel_radius + MIN_BORE_LENGTH) * c - w) / sin
+    sharpest = w * min(1.0, math.cos(math.radians(WEDGE_MIN)) / c)
+    no_wedge = (channel_radius * c - sharpest) / sin
+    keel_joined = ((channel_radius + MIN_WALL) * c - keel) / sin if keel > 0.0 else 0.0
+    return max(0.0, joined, no_wedge, keel_joined)
 
 
 def pin_flat(shaft_radius):
