@@ -445,18 +445,6 @@ class PrintJob:
                 self.warnings.append(
                     f"{p.label} ({x:.0f} x {y:.0f} x {z:.0f} mm) does not fit the "
                     f"{bed[0]:g} x {bed[1]:g} x {bed[2]:g} mm bed in any orientation about z")
-        for p in parts:
-            if p.kind != "link":
-                continue
-            for hub, angle in LinkLayout(p.source.Proxy.dimensions(p.source)).shallow_exits():
-                if p.half in (None, "ab"[hub]):
-                    joint = "its first" if hub == 0 else "its second"
-                    self.warnings.append(
-                        f"{p.label}: the arm leaves the end face of {joint} hub at "
-                        f"{angle:.0f} degrees to the axis, and the pin's channel there cuts "
-                        f"into the arm's root: a thinner neck, and the slicer may add a "
-                        f"little support under it (moving the connection point along that "
-                        f"axis, or a larger hub_radius, avoids it)")
         fitting = [k for k, p in enumerate(parts) if p.fits]
         layout = pack_plates([parts[k].size[:2] for k in fitting], bed[0], bed[1])
         self.plates = [[(fitting[k], x, y, turned) for k, x, y, turned in plate]

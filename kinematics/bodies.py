@@ -31,7 +31,8 @@ tip (or nut) pocket; it carries the pin of joint i+1 (the part moves with the li
 (a rod with rounded ends) joins the two hubs, with a sphere (knuckle) at each end on the
 joint axis: at the hub's end face when the arm leaves sideways or inward, sunk into the hub
 when it leaves outward, as deep as it must to stay joined to the hub round the pocket's
-channel (_knuckle_depth; at most half the hub).  The
+channel, with no edge sharper than WEDGE_MIN where the channel cuts it and its keel joined
+to the hub's base (_knuckle_depth; at most half the hub).  The
 pockets continue outward as channels along the axis as far as the link reaches, cutting
 through whatever of the arm is in the way, so that every pin goes in straight (a printed
 pin's tip pocket under an arm that leaves its face outward has none: the tip stops at the
@@ -458,8 +459,8 @@ class LinkLayout:
     def shallow_exits(self):
         """[(hub index: 0 own, 1 next; angle, degrees)] of the hubs whose arm leaves the end
         face that a channel runs out from at less than SHALLOW_EXIT to the axis: the
-        channel (the pin's straight path) then cuts into the arm's root, which leaves a
-        thin neck, a wedge, and a piece of keel off the bed there."""
+        channel (the pin's straight path) then runs along the arm's root, over the keel,
+        and a printed half keeps the keel's foot under it (PrintHalf.floor)."""
         out = []
         for k, (hub, channel) in enumerate(zip((self.hub_own, self.hub_next), self.channels)):
             if channel is None:

@@ -21,12 +21,10 @@ skipped.
 """
 
 import csv
-import math
 import os
 
 import numpy as np
 import pytest
-from scipy.spatial import ConvexHull
 
 import FreeCAD as App
 import Part
@@ -50,10 +48,6 @@ MIN_COM_INSIDE = 2.0
 MIN_TIP_ANGLE = 10.0
 THIN = 0.4
 MAX_THIN_AREA = 1.0
-#: The limits test_walls_are_not_thin holds the link halves to: what they reach today
-#: (the requirement is MAX_THIN_AREA), without and with a shallow exit.
-MAX_THIN_LINK = 1.5
-MAX_THIN_LINK_SHALLOW = 4.5
 
 
 def test_the_slicer_is_installed():
@@ -76,19 +70,15 @@ def exported(request, tmp_path_factory):
     App.closeDocument(doc.Name)
 
 
-def _holes(part, skip_channels=()):
-    """(start, end, radius) of every hole of a printed part, in its own frame (but the
-    pocket and channel of the hubs in skip_channels, 0 own, 1 next: both run out past the
-    end face through the arm's root)."""
+def _holes(part):
+    """(start, end, radius) of every hole of a printed part, in its own frame."""
     if part.kind == "pin":
         return []
     layout = LinkLayout(part.source.Proxy.dimensions(part.source))
-    holes = list(layout.bores) + [channel[:3] for k, channel in enumerate(layout.channels)
-                                  if channel and k not in skip_channels]
+    holes = list(layout.bores) + [channel[:3] for channel in layout.channels if channel]
     # a hex trap: the circle inside it (half its width across flats)
     holes += [(floor, outer, size if kind == "round" else size / 2)
-              for k, (floor, outer, kind, size) in enumerate(layout.pockets)
-              if k not in skip_channels]
+              for floor, outer, kind, size in layout.pockets]
     for screw in layout.split.lap.screws if layout.split else []:
         # a slot: the cylinder inside it round the screw's axis
         holes += [screw.hole, (screw.head_slot[0], screw.head_slot[1], screw.head_slot[2] / 2),
@@ -124,6 +114,8 @@ def test_every_part_was_sliced(exported):
 
 def test_pins_need_no_support_and_links_at_most_five_percent(exported):
     _, _, job = exported
+    print("[support, % of extrusion] " + ", ".join(
+        f"{p.label} {100 * p.slice.support_fraction:.2f}" for p in job.parts))
     for part in job.parts:
         if part.kind == "pin":
             assert part.slice.support_mm == 0.0, part.label
@@ -136,43 +128,18 @@ def test_pins_need_no_support_and_links_at_most_five_percent(exported):
     assert share < 0.01
 
 
-def _shallow(part):
-    """The channels (hub index) of a link part whose arm leaves that face at less than
-    SHALLOW_EXIT to the axis (LinkLayout.shallow_exits): the one case the parts list warns
-    about, where the channel cuts the arm's root."""
-    if part.kind != "link":
-        return set()
-    layout = LinkLayout(part.source.Proxy.dimensions(part.source))
-    return {hub for hub, _ in layout.shallow_exits() if part.half in (None, "ab"[hub])}
-
-
-def _on_two_pads(part):
-    """Whether a link half with a shallow exit (_shallow) stands on two pads: its channel
-    cuts the arm's keel through to the bed, where no keel's foot is kept under it
-    (PrintHalf.floor: the pocket leaves MIN_WALL over the bed only for M3 and M4)."""
-    if not _shallow(part):
-        return False
-    layout = LinkLayout(part.source.Proxy.dimensions(part.source))
-    return any(layout.split.halves[hub].floor is None for hub in _shallow(part))
-
-
 def test_no_support_inside_a_hole(exported):
-    """No support extrusion inside a bore, pocket, slot or channel, except in the pocket
-    and channel of a shallow exit (_shallow), which the parts list warns about."""
+    """No support extrusion inside a bore, pocket, slot or channel."""
     _, folder, job = exported
     for part in job.parts:
         points = part.slice.support_points
         if len(points) == 0:
             continue
         local = _local_points(part, points)
-        for start, end, radius in _holes(part, skip_channels=_shallow(part)):
+        for start, end, radius in _holes(part):
             inside = _inside_hole(local, start, end, radius)
             assert not inside.any(), (f"{part.label}: {inside.sum()} support moves inside "
                                       f"a hole of radius {radius:g} mm")
-    text = open(os.path.join(folder, "parts.txt"), encoding="utf-8").read()
-    for part in job.parts:
-        if _shallow(part):
-            assert f"{part.label}: the arm leaves the end face" in text
 
 
 def test_the_print_frame_takes_the_part_to_its_mesh(exported):
@@ -200,27 +167,9 @@ def test_each_part_stands_on_one_flat_base(exported):
         mesh = load_mesh(os.path.join(folder, f"{part.label}.stl"))
         base = bed_base(mesh)
         assert base.largest_area >= MIN_BASE, part.label
-        if _on_two_pads(part):
-            # a shallow exit whose channel cuts the keel through (_on_two_pads) leaves a
-            # piece of it on the bed apart from the base: the part stands on both, so its
-            # stability is that of their hull
-            inside, tip = _stability_on_all_pads(mesh)
-            assert inside >= MIN_COM_INSIDE and tip >= MIN_TIP_ANGLE, (part.label, inside, tip)
-            continue
         assert base.components == 1, part.label
         assert base.com_inside_mm >= MIN_COM_INSIDE, part.label
         assert base.tip_angle_deg >= MIN_TIP_ANGLE, part.label
-
-
-def _stability_on_all_pads(mesh):
-    """(mm, degrees): how far the centre of mass lies inside the convex hull of all the
-    mesh's vertices on the bed, and the tilt that tips it over."""
-    vertices = np.asarray(mesh.vertices)
-    low = vertices[:, 2].min()
-    hull = ConvexHull(vertices[vertices[:, 2] <= low + 0.05][:, :2])
-    com = np.asarray(mesh.center_mass)
-    inside = float(-(hull.equations[:, :2] @ com[:2] + hull.equations[:, 2]).max())
-    return inside, math.degrees(math.atan2(inside, com[2] - low))
 
 
 #: How many of each STL's largest triangles test_stl_follows_the_exact_surface measures.
@@ -244,10 +193,7 @@ def test_stl_follows_the_exact_surface(exported):
 
 def test_walls_are_not_thin(exported):
     """Inward-ray thickness (sharp edges read thin by construction; the estimate is good to
-    about 0.1 mm^2): less than 1 mm^2 below 0.4 mm on every pin (measured 0).  Link halves,
-    measured on FreeCAD 0.20 / 1.0: under 1 mm^2 but Bennett Link2a with pins (1.12 / 1.23),
-    held at MAX_THIN_LINK; with a shallow exit (_shallow, which the parts list warns about)
-    up to 3.96 mm^2, held at MAX_THIN_LINK_SHALLOW."""
+    about 0.1 mm^2): less than 1 mm^2 below 0.4 mm on every part."""
     _, folder, job = exported
     areas = {}
     for part in job.parts:
@@ -256,9 +202,7 @@ def test_walls_are_not_thin(exported):
     print("[thin area below 0.4 mm, mm^2] " + ", ".join(f"{label} {area:.2f}"
                                                        for label, area in areas.items()))
     for part in job.parts:
-        limit = (MAX_THIN_AREA if part.kind == "pin" else
-                 MAX_THIN_LINK_SHALLOW if _shallow(part) else MAX_THIN_LINK)
-        assert areas[part.label] < limit, \
+        assert areas[part.label] < MAX_THIN_AREA, \
             f"{part.label}: {areas[part.label]:.2f} mm^2 thinner than {THIN} mm"
 
 

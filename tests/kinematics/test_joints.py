@@ -27,7 +27,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
 
 from kinematics.bodies import (JOINT_STYLES, MIN_BORE_LENGTH, MIN_WALL,  # noqa: E402
                                SCREW_LENGTHS, SCREWS, LinkDimensions, LinkLayout,
-                               PhysicalParameters, _knuckle_depth, _channel_reach,
+                               PhysicalParameters, WEDGE_MIN, _channel_flare, _channel_reach,
+                               _knuckle_depth,
                                check_dimensions,
                                link_dimensions, pocket_frame, screw_length)
 from kinematics.clearance import body_model, link_home_frames  # noqa: E402
@@ -629,43 +630,80 @@ def test_knuckle_depth_grows_as_the_arm_points_out():
             _knuckle_depth(arm, out, 5.3, 4.0))
 
 
-def test_knuckle_depth_keeps_a_strip_of_arm_in_the_hub():
-    """Geometric check in 3D: the arm (radius w) starts on the axis, the returned depth
-    under the end face; its deepest surface line (the one on the side away from `outward`,
-    found by sampling the arm's circle) at distance channel_radius + MIN_BORE_LENGTH from
-    the axis is MIN_BORE_LENGTH under the face (or deeper when the depth is 0)."""
+def test_knuckle_depth_keeps_the_arm_joined_with_no_wedge():
+    """Geometric check in 3D of the three rules of _knuckle_depth: the arm (radius w)
+    starts on the axis, the returned depth under the end face, the channel's side towards
+    the arm (square to the arm's direction seen along the axis) r from the axis.  Its
+    surface lines (found by sampling the arm's circle): the deepest one at distance
+    r + MIN_BORE_LENGTH from the axis is at least MIN_BORE_LENGTH under the face; every one
+    whose edge with the channel's side is sharper than WEDGE_MIN crosses that side under
+    the face; the keel's foot (`keel` beside the arm's axis, away from the axis) reaches
+    MIN_WALL past the side at the face.  The depth is the least that does all three: one
+    holds with equality (or the depth is 0)."""
     rng = np.random.default_rng(12)
-    checked = clamped = 0
-    for _ in range(300):
+    tight = {"joined": 0, "no wedge": 0, "keel": 0, "zero": 0}
+    ring = circle(np.zeros(3), np.array([0.0, 0.0, 1.0]), 1.0, 3600)
+    for _ in range(400):
         outward = rng.normal(size=3)
         outward /= np.linalg.norm(outward)
         side = np.cross(outward, rng.normal(size=3))
         side /= np.linalg.norm(side)
         angle = rng.uniform(math.radians(2), math.radians(89.5))    # from the axis
         direction = math.cos(angle) * outward + math.sin(angle) * side
-        channel, w = rng.uniform(1.5, 6.0), rng.uniform(1.5, 6.0)
-        depth = _knuckle_depth(rng.uniform(5, 100) * direction, outward, channel, w)
+        r, w = rng.uniform(1.5, 6.0), rng.uniform(1.5, 6.0)
+        keel = rng.uniform(0.0, w) if rng.random() < 0.7 else 0.0
+        depth = _knuckle_depth(rng.uniform(5, 100) * direction, outward, r, w, keel)
         assert 0.0 <= depth < math.inf
         face = rng.normal(size=3) * 50                             # the end face's centre
         start = face - depth * outward
         # the arm's surface lines are start + w m + s direction, m a unit normal of it
-        ring = circle(np.zeros(3), direction, 1.0, 3600)
-        m = ring[np.argmin(ring @ outward)]
-        deepest = -(outward - (outward @ direction) * direction)
-        deepest /= np.linalg.norm(deepest)
-        np.testing.assert_allclose(m, deepest, atol=2e-3)
-        # where that line is channel_radius + MIN_BORE_LENGTH from the axis
-        r = channel + MIN_BORE_LENGTH
-        base = start + w * deepest - face
-        radial = direction - (direction @ outward) * outward          # along `side`
-        s = (r - base @ side) / (radial @ side)
-        point = base + s * direction
-        assert np.linalg.norm(point - (point @ outward) * outward) == pytest.approx(r)
-        height = float(point @ outward)
-        if depth > 0:
-            assert height == pytest.approx(-MIN_BORE_LENGTH, abs=1e-9)
-            checked += 1
+        normal = np.cross(direction, outward)
+        normal /= np.linalg.norm(normal)
+        m = ring[:, :1] * np.cross(normal, direction) + ring[:, 1:2] * normal
+        deepest = m[np.argmin(m @ outward)]
+
+        def height_at(offset, distance):
+            """Height over the face where the line start + offset + s direction is
+            `distance` from the axis along `side`."""
+            base = start + offset - face
+            s = (distance - base @ side) / (direction @ side)
+            return float((base + s * direction) @ outward)
+
+        joined = height_at(w * deepest, r + MIN_BORE_LENGTH)
+        assert joined <= -MIN_BORE_LENGTH + 1e-9
+        edges = np.degrees(np.arccos(np.clip(m @ side, -1.0, 1.0)))  # through the material
+        crossings = [height_at(w * line, r) for line in m[edges < WEDGE_MIN]]
+        assert max(crossings, default=-1.0) <= 1e-9
+        foot = start + keel * deepest - face                        # the keel's far edge
+        at_face = float((foot - direction * (foot @ outward) / (direction @ outward)) @ side)
+        if keel > 0.0:
+            assert at_face >= r + MIN_WALL - 1e-9
+        if depth == 0.0:
+            tight["zero"] += 1
+        elif joined == pytest.approx(-MIN_BORE_LENGTH, abs=1e-9):
+            tight["joined"] += 1
+        elif keel > 0.0 and at_face == pytest.approx(r + MIN_WALL, abs=1e-9):
+            tight["keel"] += 1
         else:
-            assert height <= -MIN_BORE_LENGTH + 1e-9
-            clamped += 1
-    assert checked > 100 and clamped > 10                         # both cases exercised
+            # the limit line (an edge of exactly WEDGE_MIN) crosses on the face: the
+            # sampled lines next to it within one sample's spacing of it
+            assert max(crossings) == pytest.approx(0.0, abs=0.02 * w / math.sin(angle))
+            tight["no wedge"] += 1
+    assert all(count > 10 for count in tight.values()), tight      # every case exercised
+
+
+def test_channel_flare_stands_square_to_an_inward_arm():
+    """The side towards an arm that leaves inward moves out by tan asin |c| per mm: the
+    side's normal (in the plane of the axis and the arm) is the arm's direction, so it
+    meets the arm at 90 degrees; no flare for an arm that leaves outward or sideways."""
+    out = np.array([0.0, 0.0, 1.0])
+    for degrees in (91.0, 95.0, 99.0, 120.0):
+        a = math.radians(degrees)
+        arm = 50.0 * np.array([math.sin(a), 0.0, math.cos(a)])
+        flare = _channel_flare(arm, out)
+        wall_normal = np.array([1.0, 0.0, -flare])       # the side x = reach + flare z
+        wall_normal /= np.linalg.norm(wall_normal)
+        np.testing.assert_allclose(wall_normal, arm / 50.0, atol=1e-12)
+    for degrees in (30.0, 89.0, 90.0):
+        a = math.radians(degrees)
+        assert _channel_flare(np.array([math.sin(a), 0.0, math.cos(a)]), out) == 0.0
