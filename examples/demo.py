@@ -17,15 +17,19 @@
    animated GIF of one cycle;
 5. the four poses of Eq. 4 as Pose objects driving the 6R (Synthesis feature): a pose moved,
    the mechanism following, and the solution explorer's table and plot of both families.
-Everything lands in build/demo/.
+Everything lands in build/demo/.  Each stage says what it does as it goes (no stage is
+silent for more than QUIET_AFTER seconds), and the run ends with a summary: what was
+written where and the time of each stage.  The FreeCAD stage has no time limit (a slow
+machine is not a broken one); it runs in a process group of its own, killed on Ctrl-C or
+failure, so that no FreeCAD or Xvfb outlives the demo.
 """
 
 import json
 import math
 import os
-import subprocess
 import sys
 import time
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -35,11 +39,32 @@ from kinematics import (FactorizationProvider, MotionInterpolation,  # noqa: E40
                         RationalMechanism)
 from kinematics.lines import line_angle, line_distance  # noqa: E402
 from kinematics.collision_free import collision_free_design  # noqa: E402
+from kinematics.process_group import run_in_group  # noqa: E402
 from paper import (BENNETT_DEMO_SCALE, SIX_R_DEMO_SCALE, bennett_curve,  # noqa: E402
                    load_examples)
 
 OUT_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                        "build", "demo")
+#: Longest silence (s) of a stage: then the demo says what it is still waiting for.
+QUIET_AFTER = 20.0
+STAGES = ("Bennett of Eq. 2: factorization, collision-free design",
+          "6R of Eq. 4: interpolation, factorization, collision-free design",
+          "FreeCAD (GUI under Xvfb): documents, print files, renders, motion studies, "
+          "animations, synthesis")
+#: (stage, seconds) of the stages done so far.
+stage_times = []
+
+
+@contextmanager
+def stage(name):
+    """Announce a stage, time it, and say when it is done."""
+    number = f"[{len(stage_times) + 1}/{len(STAGES)}]"
+    print(f"\n{number} {name} ...")
+    start = time.perf_counter()
+    yield
+    seconds = time.perf_counter() - start
+    stage_times.append((name, seconds))
+    print(f"{number} done in {seconds:.0f} s")
 
 
 def bennett_demo():
@@ -136,7 +161,8 @@ def report(m, name, scale):
 
 def freecad_demo(jobs):
     """In FreeCAD's GUI under Xvfb (examples/render_demo.py): per mechanism the parametric
-    document saved as FCStd, one STL and one STEP per link, the design CSV and PNG renders."""
+    document saved as FCStd, one STL and one STEP per link, the design CSV and PNG renders.
+    Its lines are shown as they come; no time limit."""
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "render_demo.py")
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env.update(QTWEBENGINE_DISABLE_SANDBOX="1", RL_DEMO_JOBS=json.dumps(jobs),
@@ -144,28 +170,71 @@ def freecad_demo(jobs):
     done = os.path.join(OUT_DIR, "freecad_demo.txt")
     if os.path.exists(done):
         os.remove(done)
-    proc = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "freecad",
-                           script], env=env, capture_output=True, text=True, timeout=900)
+    last = ["starting FreeCAD"]
+
+    def line(text):
+        if text.startswith(" ") or text.startswith("ERROR") or text.startswith("WARNING"):
+            print(text)
+        elif text.split(":")[0] in {job["name"] for job in jobs}:
+            print("  " + text)
+        else:
+            return           # FreeCAD's own messages: kept for an error report only
+        last[0] = text.strip()
+
+    def quiet(seconds):
+        print(f"    ... still working ({seconds:.0f} s in this stage; last: {last[0][:70]})")
+
+    code, output = run_in_group(["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "freecad",
+                                 script], env=env, on_line=line, quiet_after=QUIET_AFTER,
+                                on_quiet=quiet)
     if not os.path.exists(done):
-        raise SystemExit(f"the FreeCAD part of the demo failed:\n{proc.stdout}\n{proc.stderr}")
+        raise SystemExit(f"the FreeCAD part of the demo failed (exit status {code}):\n"
+                         f"{output}")
     with open(done, encoding="utf-8") as fh:
-        text = fh.read()
-    print("\n== FreeCAD documents, print files and renders ==\n" + text)
-    if "ERROR" in text:
-        raise SystemExit("the FreeCAD part of the demo failed")
+        if "ERROR" in fh.read():
+            raise SystemExit(f"the FreeCAD part of the demo failed: see {done}")
+
+
+def summary(total):
+    """What was written where, and the time of each stage."""
+    counts = {}
+    size = 0
+    for folder, _, files in os.walk(OUT_DIR):
+        for name in files:
+            kind = os.path.splitext(name)[1].lower() or name
+            counts[kind] = counts.get(kind, 0) + 1
+            size += os.path.getsize(os.path.join(folder, name))
+    print(f"\n== make demo: done in {total:.0f} s ==")
+    for name, seconds in stage_times:
+        print(f"  {seconds:6.0f} s  {name}")
+    print(f"written to {OUT_DIR} ({size / 2 ** 20:.1f} MiB): "
+          + ", ".join(f"{n} {kind}" for kind, n in sorted(counts.items())))
+    for name in ("bennett", "six_r"):
+        print(f"  {name}: {name}.FCStd, {name}/ (STL, STEP, 3MF plates, parts.txt, "
+              f"design.csv, assembly.txt), {name}_design.csv, {name}_*.png, {name}.gif, "
+              f"{name}_motion.csv")
+    print("  six_r_synthesis: six_r_synthesis.FCStd, six_r_synthesis_explorer.csv/.png; "
+          "freecad_demo.txt: the FreeCAD stage's report")
 
 
 def main():
+    sys.stdout.reconfigure(line_buffering=True)      # progress shows at once through make
     np.set_printoptions(precision=6, suppress=True, linewidth=120)
     os.makedirs(OUT_DIR, exist_ok=True)
-    _, bennett_scale = bennett_demo()
-    six_r_demo()
-    freecad_demo([{"name": "bennett", "mechanism": os.path.join(OUT_DIR, "bennett.json"),
-                   "scale": bennett_scale},
-                  {"name": "six_r", "mechanism": os.path.join(OUT_DIR, "six_r.json"),
-                   "scale": SIX_R_DEMO_SCALE},
-                  {"name": "six_r_synthesis", "poses": load_examples()["poses_eq4"]["poses"],
-                   "scale": SIX_R_DEMO_SCALE}])
+    start = time.perf_counter()
+    with stage(STAGES[0]):
+        _, bennett_scale = bennett_demo()
+    with stage(STAGES[1]):
+        six_r_demo()
+    with stage(STAGES[2]):
+        freecad_demo([{"name": "bennett", "mechanism": os.path.join(OUT_DIR, "bennett.json"),
+                       "scale": bennett_scale},
+                      {"name": "six_r", "mechanism": os.path.join(OUT_DIR, "six_r.json"),
+                       "scale": SIX_R_DEMO_SCALE},
+                      {"name": "six_r_synthesis",
+                       "poses": load_examples()["poses_eq4"]["poses"],
+                       "scale": SIX_R_DEMO_SCALE}])
+    summary(time.perf_counter() - start)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,9 @@ angles of joint 0 and an exploded view (pins pulled out along their axes), plot 
 the motion (joint angles, tool speed, clearance), add the tool path as a BSpline and tool
 frames as placements, export an animated GIF of one cycle, write the assembly order; write
 a report to RL_DEMO_OUT/freecad_demo.txt; quit.  A job with "poses" (Study parameters) and
-scale instead builds them as Pose objects driving a mechanism (synthesis_job)."""
+scale instead builds them as Pose objects driving a mechanism (synthesis_job).  Every line
+of the report, and the progress of the long steps, goes to standard output as it comes
+(examples/demo.py shows it)."""
 
 import json
 import math
@@ -23,6 +25,44 @@ import FreeCADGui as Gui
 from PySide import QtCore
 
 ANGLES = (0.0, 120.0, 240.0)
+#: Step (degrees) of the demo's OCC sweep: a sampled cross-check of the certified clearance
+#: (the tests sweep at 2 degrees).
+SWEEP_STEP = 10.0
+#: Least time (s) between two progress lines of one step.
+PROGRESS_EVERY = 5.0
+
+
+def show(text):
+    """Write a line to the process's standard output, which the demo reads as it comes
+    (FreeCAD's GUI sends print() to its report view instead)."""
+    os.write(1, (text + "\n").encode("utf-8", "replace"))
+
+
+def say(lines, text):
+    """A line of the report: kept for freecad_demo.txt and shown now."""
+    lines.append(text)
+    show(text)
+
+
+class Progress:
+    """A progress(...) callback for a long step: shows "what: how far" at most every
+    PROGRESS_EVERY seconds, and whenever the text changes."""
+
+    def __init__(self, what):
+        self.what, self.shown, self.text = what, 0.0, None
+
+    def __call__(self, done, total_or_text):
+        if isinstance(total_or_text, str):          # (fraction, text)
+            text = f"{100 * done:.0f} %, {total_or_text}"
+            key = total_or_text
+        else:                                       # (done, total)
+            text = f"{done} of {total_or_text}"
+            key = None
+        now = time.monotonic()
+        if key != self.text or now - self.shown >= PROGRESS_EVERY:
+            self.text, self.shown = key, now
+            show(f"    {self.what}: {text}")
+        return True
 
 
 def render(doc, view, png):
@@ -47,30 +87,32 @@ def run_job(job, out, lines):
     doc = App.newDocument(name)
     motion = freecad_rl.make_mechanism(m, doc, scale=job["scale"], joint_length=None)
     report = freecad_rl.clearance_report(doc, margin=1.0)
-    lines.append(f"{name}: clearance of the document's parts: " + report.text())
+    say(lines, f"{name}: clearance of the document's parts: " + report.text())
     if not report.collision_free:
-        lines.append(f"ERROR: {name} is not collision-free")
+        say(lines, f"ERROR: {name} is not collision-free")
     start = time.perf_counter()
-    sweep = freecad_rl.solid_sweep(doc, step=2.0)
-    lines.append(f"  FreeCAD's solids (OCC) at every 2 deg ({time.perf_counter() - start:.0f} s): "
-                 f"largest common volume of two parts {sweep.overlap:.3g} mm^3, smallest "
-                 f"distance of parts that share no joint {sweep.gap:.2f} mm "
-                 f"(at {sweep.gap_angle:g} deg)")
+    sweep = freecad_rl.solid_sweep(doc, step=SWEEP_STEP,
+                                   progress=Progress(f"{name}: OCC sweep, angles"))
+    say(lines, f"  FreeCAD's solids (OCC) at every {SWEEP_STEP:g} deg "
+               f"({time.perf_counter() - start:.0f} s): largest common volume of two parts "
+               f"{sweep.overlap:.3g} mm^3, smallest distance of parts that share no joint "
+               f"{sweep.gap:.2f} mm (at {sweep.gap_angle:g} deg)")
     if sweep.overlap > 1e-6 or sweep.gap < 0.9 * report.margin:
-        lines.append(f"ERROR: {name}: the solids collide")
+        say(lines, f"ERROR: {name}: the solids collide")
     folder = os.path.join(out, name)
     start = time.perf_counter()
-    exported = freecad_rl.export_mechanism(doc, folder)
+    exported = freecad_rl.export_mechanism(doc, folder,
+                                           progress=Progress(f"{name}: print files"))
     printing = exported.job
-    lines.append(f"  print files ({time.perf_counter() - start:.1f} s): {len(printing.parts)} "
-                 f"parts on {len(printing.plates)} plate(s) of "
-                 + " x ".join(f"{b:g}" for b in printing.bed) + " mm")
+    say(lines, f"  print files ({time.perf_counter() - start:.1f} s): {len(printing.parts)} "
+               f"parts on {len(printing.plates)} plate(s) of "
+               + " x ".join(f"{b:g}" for b in printing.bed) + " mm")
     for part in printing.parts:
-        lines.append("    " + part.text())
+        say(lines, "    " + part.text())
     for text, count in printing.hardware:
-        lines.append(f"    {count} x {text}")
+        say(lines, f"    {count} x {text}")
     for warning in exported.warnings:
-        lines.append(f"  WARNING: {warning}")
+        say(lines, f"  WARNING: {warning}")
     instructions = os.path.join(folder, "assembly.txt")
     with open(instructions, "w", encoding="utf-8") as fh:
         fh.write("\n".join(assembly_instructions(doc)) + "\n")
@@ -95,26 +137,27 @@ def run_job(job, out, lines):
     start = time.perf_counter()
     studies = [freecad_rl.plot_motion(doc, os.path.join(out, f"{name}_motion.png")),
                freecad_rl.export_motion_csv(doc, os.path.join(out, f"{name}_motion.csv"))]
-    lines.append(f"  motion study ({time.perf_counter() - start:.1f} s): joint angles, tool "
-                 "speed and clearance over the cycle: "
-                 + ", ".join(os.path.basename(p) for p in studies))
+    say(lines, f"  motion study ({time.perf_counter() - start:.1f} s): joint angles, tool "
+               "speed and clearance over the cycle: "
+               + ", ".join(os.path.basename(p) for p in studies))
     curve = freecad_rl.make_tool_path_curve(doc)
     frames = freecad_rl.make_pose_frames(doc, 12)
-    lines.append(f"  tool path as a BSpline (degree {curve.Shape.Edges[0].Curve.Degree}) and "
-                 f"{len(frames.Group)} tool frames as placements, in the FCStd")
+    say(lines, f"  tool path as a BSpline (degree {curve.Shape.Edges[0].Curve.Degree}) and "
+               f"{len(frames.Group)} tool frames as placements, in the FCStd")
     start = time.perf_counter()
-    gif = freecad_rl.export_animation(doc, os.path.join(out, f"{name}.gif"), view="Isometric")
-    lines.append(f"  animation ({time.perf_counter() - start:.1f} s): {os.path.basename(gif)}")
+    gif = freecad_rl.export_animation(doc, os.path.join(out, f"{name}.gif"), view="Isometric",
+                                      progress=Progress(f"{name}: animation frames"))
+    say(lines, f"  animation ({time.perf_counter() - start:.1f} s): {os.path.basename(gif)}")
     fcstd = os.path.join(out, f"{name}.FCStd")
     doc.saveAs(fcstd)
     sizes = sum(os.path.getsize(p) for p in exported.paths)
-    lines.append(f"{name}: {fcstd} ({os.path.getsize(fcstd) // 1024} kB), scale "
-                 f"{motion.Scale:.6g} mm per unit")
-    lines.append(f"  {len(exported.paths)} files in {folder} ({sizes // 1024} kB): "
-                 + ", ".join(sorted({os.path.splitext(p)[1] for p in exported.paths}))
-                 + ", assembly.txt")
-    lines.append(f"  renders ({render_s:.1f} s): " + ", ".join(os.path.basename(p)
-                                                              for p in pngs))
+    say(lines, f"{name}: {fcstd} ({os.path.getsize(fcstd) // 1024} kB), scale "
+               f"{motion.Scale:.6g} mm per unit")
+    say(lines, f"  {len(exported.paths)} files in {folder} ({sizes // 1024} kB): "
+               + ", ".join(sorted({os.path.splitext(p)[1] for p in exported.paths}))
+               + ", assembly.txt")
+    say(lines, f"  renders ({render_s:.1f} s): " + ", ".join(os.path.basename(p)
+                                                          for p in pngs))
     App.closeDocument(doc.Name)
 
 
@@ -149,9 +192,9 @@ def synthesis_job(job, out, lines):
         gaps.append((tool.Placement.Base - pose.Placement.Base).Length)
     motion.Angle = 0.0
     doc.recompute()
-    lines.append(f"{name}: Pose objects at Eq. 4 x {scale:g} mm, pose 2 turned 3 deg, "
-                 f"recomputed ({seconds:.1f} s): {synthesis.Status}; tool frame to poses "
-                 f"2-4: {', '.join(f'{g:.1e}' for g in gaps)} mm")
+    say(lines, f"{name}: Pose objects at Eq. 4 x {scale:g} mm, pose 2 turned 3 deg, "
+               f"recomputed ({seconds:.1f} s): {synthesis.Status}; tool frame to poses "
+               f"2-4: {', '.join(f'{g:.1e}' for g in gaps)} mm")
     start = time.perf_counter()
     table = freecad_rl.explore_solutions(synthesis, samples=200)
     explore_s = time.perf_counter() - start
@@ -159,11 +202,11 @@ def synthesis_job(job, out, lines):
     table.write_csv(csv_path)
     png = plot_solutions(table, os.path.join(out, f"{name}_explorer.png"))
     best = table.best_by("size")
-    lines.append(f"  explorer ({explore_s:.1f} s): {len(table)} members, "
-                 f"{sum(m.factorizable for m in table)} factorizable; best by size: family "
-                 f"{best.family}, lambda {best.lam:.4g}, {best.size:.1f} mm (lambda 0: "
-                 f"{table.member(0, 0.0).size:.1f} mm); {os.path.basename(csv_path)}, "
-                 f"{os.path.basename(png)}")
+    say(lines, f"  explorer ({explore_s:.1f} s): {len(table)} members, "
+               f"{sum(m.factorizable for m in table)} factorizable; best by size: family "
+               f"{best.family}, lambda {best.lam:.4g}, {best.size:.1f} mm (lambda 0: "
+               f"{table.member(0, 0.0).size:.1f} mm); {os.path.basename(csv_path)}, "
+               f"{os.path.basename(png)}")
     fcstd = os.path.join(out, f"{name}.FCStd")
     doc.saveAs(fcstd)
     gui_doc = Gui.getDocument(doc.Name)
@@ -174,7 +217,7 @@ def synthesis_job(job, out, lines):
     Gui.updateGui()
     shot = os.path.join(out, f"{name}.png")
     view.saveImage(shot, 1024, 768, "White")
-    lines.append(f"  {fcstd}, render {os.path.basename(shot)}")
+    say(lines, f"  {fcstd}, render {os.path.basename(shot)}")
     App.closeDocument(doc.Name)
 
 
@@ -184,9 +227,10 @@ def run():
     try:
         Gui.activateWorkbench("RationalLinkagesWorkbench")
         for job in json.loads(os.environ["RL_DEMO_JOBS"]):
+            show(f"  -- {job['name']} --")
             (synthesis_job if "poses" in job else run_job)(job, out, lines)
     except Exception:
-        lines.append("ERROR\n" + traceback.format_exc())
+        say(lines, "ERROR\n" + traceback.format_exc())
     with open(os.path.join(out, "freecad_demo.txt"), "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines) + "\n")
     QtCore.QTimer.singleShot(0, Gui.getMainWindow().close)

@@ -177,7 +177,7 @@ def _one_inside(a, b):
     return False
 
 
-def solid_sweep(doc, step=2.0, near=5.0, extra_angles=(), motion=None):
+def solid_sweep(doc, step=2.0, near=5.0, extra_angles=(), motion=None, progress=None):
     """Check the printed parts' OCC solids at every `step` degrees of the driving joint and
     at extra_angles (a sampled cross-check of clearance_report, which is certified): common
     volume of every pair of solid parts (links and pins) that overlaps, and the distance of
@@ -186,8 +186,12 @@ def solid_sweep(doc, step=2.0, near=5.0, extra_angles=(), motion=None):
     that move as one (a pin and the link that carries it: what they share cannot change).
     Distances are exact where they are below `near` (see _boundary_gap); the common volume
     is computed for the pairs that share a joint (near by design) and wherever two others
-    meet.  The assembly is put back where it was.
+    meet.  The assembly is put back where it was.  progress(done, total) is called after
+    each angle (return False to stop: RuntimeError "cancelled").
     Returns a SolidSweep; ValueError for a mechanism that is incomplete or out of date."""
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be a function (done, total) or None, got "
+                         f"{progress!r:.40}")
     motion, _, _ = current_mechanism(doc, motion)
     parts, joints = zip(*physical_parts(doc, motion))
     if not (isinstance(step, (int, float)) and math.isfinite(step) and 0 < step <= 360):
@@ -197,7 +201,8 @@ def solid_sweep(doc, step=2.0, near=5.0, extra_angles=(), motion=None):
     result = SolidSweep()
     try:
         grid = [k * step for k in range(int(math.ceil(360.0 / step - 1e-9)))]
-        for angle in grid + [float(a) for a in extra_angles]:
+        angles = grid + [float(a) for a in extra_angles]
+        for angle in angles:
             motion.Angle = angle
             doc.recompute()
             result.angles.append(angle)
@@ -220,6 +225,8 @@ def solid_sweep(doc, step=2.0, near=5.0, extra_angles=(), motion=None):
                     result.overlap, result.overlap_angle = volume, angle
                 if gap is not None and 0.0 < result.gap:
                     result.gap, result.gap_angle = 0.0, angle
+            if progress is not None and progress(len(result.angles), len(angles)) is False:
+                raise RuntimeError("cancelled")
     finally:
         motion.Angle = start_angle
         doc.recompute()

@@ -146,8 +146,9 @@ def slice_parts(job, folder, progress=None):
                     future.result(timeout=0.5)
                     break
                 except FutureTimeout:
-                    if progress is not None and progress(done[0] / max(total, 1),
-                                                         "slicing") is False:
+                    if progress is not None and progress(
+                            done[0] / max(total, 1),
+                            f"slicing ({done[0]} of {total} files)") is False:
                         for f in futures + plate_futures:
                             f.cancel()
                         raise RuntimeError("cancelled") from None

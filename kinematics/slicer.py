@@ -18,12 +18,12 @@ import math
 import os
 import re
 import shutil
-import signal
-import subprocess
 import tempfile
 from dataclasses import dataclass
 
 import numpy as np
+
+from .process_group import ProcessGroupTimeout, run_in_group
 
 __all__ = ["SLICER_SETTINGS", "SUPPORT_TYPES", "SliceResult", "SlicerError", "find_slicer",
            "parse_gcode", "slice_stl", "slicer_settings"]
@@ -264,27 +264,17 @@ def slice_stl(stl_path, gcode_path=None, settings=None, timeout=300):
         output = (os.path.join(folder, "part.gcode") if gcode_path is None
                   else os.path.abspath(os.fspath(gcode_path)))
         command = [slicer, "--export-gcode", "--load", config_path, stl_path, "--output", output]
-        process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                                   stderr=subprocess.PIPE, text=True, errors="replace",
-                                   start_new_session=True)
         try:
-            stdout, stderr = process.communicate(timeout=timeout)
-        except BaseException as error:
-            try:
-                os.killpg(process.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-            process.communicate()
-            if isinstance(error, subprocess.TimeoutExpired):
-                message = f"prusa-slicer timed out after {timeout} s on {stl_path}"
-                raise SlicerError(message) from None
-            raise
-        if process.returncode != 0:
-            status = (f"killed by signal {-process.returncode}" if process.returncode < 0
-                      else f"exit status {process.returncode}")
+            returncode, text = run_in_group(command, timeout=timeout)
+        except ProcessGroupTimeout:
+            raise SlicerError(f"prusa-slicer timed out after {timeout} s on {stl_path}") \
+                from None
+        if returncode != 0:
+            status = (f"killed by signal {-returncode}" if returncode < 0
+                      else f"exit status {returncode}")
             raise SlicerError(f"prusa-slicer failed on {stl_path} ({status}):\n"
-                              + _last_lines(stderr if stderr.strip() else stdout))
+                              + _last_lines(text))
         if not os.path.isfile(output):
             raise SlicerError(f"prusa-slicer wrote no G-code for {stl_path}:\n"
-                              + _last_lines(stdout))
+                              + _last_lines(text))
         return parse_gcode(output, settings)

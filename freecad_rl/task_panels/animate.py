@@ -317,12 +317,16 @@ class AnimatePanel(Panel):
                    f"{cost * 1e3:.1f} ms per frame)", True)
 
     def accept(self):
+        if self.closed:
+            return True
         self.pause()
         self.undo.commit()
         self._close()
         return True
 
     def reject(self):
+        if self.closed:     # e.g. its document was closed (document_closed)
+            return True
         self.pause()
         self.undo.abort()
         if float(self.motion.Angle) != self.original_angle:

@@ -53,10 +53,34 @@ def error_text(exc):
 _active = [None]
 
 
+class _DocumentWatch:
+    """Document observer: when the document of the open panel is closed under it (its tab's
+    X while the panel is open), the panel stops and closes before anything of it touches
+    the deleted objects again (Panel.document_closed)."""
+
+    def slotDeletedDocument(self, doc):  # noqa: N802 - FreeCAD's name
+        panel = _active[0]
+        if panel is None or panel.closed:
+            return
+        mine = getattr(panel, "doc", None)
+        try:
+            same = mine is not None and mine.Name == doc.Name
+        except Exception:  # noqa: BLE001 - the panel's document is already gone
+            same = True
+        if same:
+            panel.document_closed()
+
+
+_watch = []
+
+
 def show_panel(panel):
     """Open a task panel; ValueError if another one is open."""
     if Gui.Control.activeDialog():
         raise ValueError("Another task panel is open: close it first (OK or Cancel).")
+    if not _watch:
+        _watch.append(_DocumentWatch())
+        App.addDocumentObserver(_watch[0])
     Gui.Control.showDialog(panel)
     _active[0] = panel
     return panel
@@ -334,6 +358,18 @@ class Panel:
             return False
         rl_help.open_help(self.HELP)
         return True
+
+    def document_closed(self):
+        """Its document was closed: stop every timer of the panel, drop its open undo steps
+        (their document is gone), stop running work, and close."""
+        for value in vars(self).values():
+            if isinstance(value, QtCore.QTimer):
+                value.stop()
+            elif isinstance(value, UndoStep):
+                value.is_open = False
+        if getattr(self, "running", False):
+            self._cancel_requested = True
+        self._close()
 
     def _close(self):
         if not self.closed:

@@ -402,6 +402,32 @@ def animate_panel(checks):
     checks["angle_after_reject"] = float(motion.Angle)
 
 
+def animate_document_closed(checks):
+    """The document closed (its tab's X, Discard) while Animate plays: the panel stops
+    and closes at once, and nothing raises afterwards (no timer ticks on deleted
+    objects)."""
+    raised = []
+    hook = sys.excepthook
+    sys.excepthook = lambda kind, value, tb: raised.append(f"{kind.__name__}: {value}")
+    try:
+        doc = new_document("ClosedWhilePlaying")
+        state["commands"].COMMANDS["RL_OpenMechanism"].Activated(MECHANISM_FILE, doc)
+        panel = state["commands"].COMMANDS["RL_Animate"].Activated()
+        panel.play()
+        process_events(0.5)
+        checks["playing_before"] = panel.is_playing()
+        App.closeDocument(doc.Name)
+        process_events(1.0)
+        checks["dialog_open_after"] = bool(Gui.Control.activeDialog())
+        checks["panel_closed"] = panel.closed
+        checks["timer_active_after"] = panel.timer.isActive()
+        checks["reject_after"] = panel.reject()
+        process_events(0.3)
+    finally:
+        sys.excepthook = hook
+    checks["raised"] = raised
+
+
 def menu_and_toolbar(checks):
     commands = state["commands"]
     checks.update(menu_and_toolbar_checks(commands, OUR_COMMANDS))
@@ -410,4 +436,5 @@ def menu_and_toolbar(checks):
 
 
 start([setup, gif_small, gif_default, gif_standard_view, mp4, bad_arguments, cancel,
-       export_panel, geometry_commands, animate_panel, menu_and_toolbar])
+       export_panel, geometry_commands, animate_panel, animate_document_closed,
+       menu_and_toolbar])

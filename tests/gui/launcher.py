@@ -5,8 +5,9 @@ session_support.py) and hand a test the checks of one step."""
 import json
 import os
 import shutil
-import signal
-import subprocess
+import sys
+
+from kinematics.process_group import ProcessGroupTimeout, run_in_group
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
@@ -24,23 +25,14 @@ def run_session(script, out, env=None, user_cfg=None, timeout=900, screen="1600x
     command = ["xvfb-run", "-a", "-s", f"-screen 0 {screen}", "freecad"]
     if user_cfg is not None:
         command += ["-u", str(user_cfg)]
-    proc = subprocess.Popen(command + [os.path.join(HERE, script)], env=full_env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
     try:
-        stdout, stderr = proc.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        stdout, stderr = proc.communicate()
-        stderr += f"\n[the session ran for more than {timeout} s and was killed]"
-    finally:
-        try:   # whatever the session left behind (an Xvfb whose parent died)
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
+        _, output = run_in_group(command + [os.path.join(HERE, script)], env=full_env,
+                                 timeout=timeout)
+    except ProcessGroupTimeout as stopped:
+        output = f"{stopped.output}\n[{stopped}]"
     results_file = os.path.join(str(out), "results.json")
     assert os.path.exists(results_file), \
-        f"FreeCAD GUI wrote no results:\n{stdout}\n{stderr}"
+        f"FreeCAD GUI wrote no results:\n{output}"
     with open(results_file, encoding="utf-8") as fh:
         return json.load(fh)
 

@@ -23,7 +23,8 @@ from launcher import (keep_screenshots, run_session, save_mechanism_file,  # noq
                       step_checks)
 
 STEPS = ["setup", "gif_small", "gif_default", "gif_standard_view", "mp4", "bad_arguments",
-         "cancel", "export_panel", "geometry_commands", "animate_panel", "menu_and_toolbar",
+         "cancel", "export_panel", "geometry_commands", "animate_panel",
+         "animate_document_closed", "menu_and_toolbar",
          "done"]
 
 
@@ -244,6 +245,14 @@ def test_animate_panel_cursor_is_drawn_where_the_angle_is(run):
     move_ms, draw_ms = c["plot_ms"]
     print(f"\ncursor move {move_ms} ms, full plot draw {draw_ms} ms")
     assert move_ms < draw_ms
+
+
+def test_closing_the_document_while_animate_plays_closes_the_panel(run):
+    c = step_checks(run, "animate_document_closed")
+    assert c["playing_before"]
+    assert not c["dialog_open_after"] and c["panel_closed"] and not c["timer_active_after"]
+    assert c["reject_after"] is True
+    assert c["raised"] == []
 
 
 def test_commands_in_menu_and_toolbar_with_icons(run):
