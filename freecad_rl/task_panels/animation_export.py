@@ -55,6 +55,7 @@ class AnimationExportPanel(LongWorkPanel):
         self.doc = doc
         self.motion = mechanism_parts(doc, motion)[0]  # ValueError without one
         self.result = None
+        self._exported = None      # the settings of the last export that wrote its file
         self.elapsed = None
         intro = QtGui.QLabel("Renders one full turn of the driving joint from the 3D view "
                              "into an animated GIF or an MP4 video (by the file's "
@@ -159,6 +160,7 @@ class AnimationExportPanel(LongWorkPanel):
                 set_status(self.status, f"Export failed: {text}", False)
             return None
         self.result, self.elapsed = result, elapsed
+        self._exported = self.settings()
         size = os.path.getsize(result)
         self.step_label.setText(f"Done in {elapsed:.1f} s")
         set_status(self.status, f"Wrote {os.path.basename(result)}: {frames} frames of "
@@ -170,11 +172,18 @@ class AnimationExportPanel(LongWorkPanel):
 
     export = run
 
+    def settings(self):
+        """What an export reads from the panel: path, frames, fps, size, view."""
+        return (self.path.text().strip(), self.frames.value(), self.fps.value(),
+                self.width.value(), self.height.value(), self.view.currentData())
+
     def accept(self):
-        """OK: export, then close (the panel stays open after an error or a cancel)."""
+        """OK: export, then close (the panel stays open after an error or a cancel).  Right
+        after an Export with the same settings, OK only closes: the file is written."""
         if self.running:
             return False
-        if self.run() is None:
-            return False
+        if self.result is None or self._exported != self.settings():
+            if self.run() is None:
+                return False
         self._close()
         return True

@@ -267,6 +267,26 @@ def export_panel(checks):
     checks["closed"] = panel.closed and not Gui.Control.activeDialog()
     checks["messages"] = list(messages)
     checks["unchanged"] = unchanged(before, doc, motion, checks)
+    # Export, then OK: OK only closes (one render, the file written once)
+    panel = cmd.Activated(path=out("panel_export_ok.gif"))
+    panel.frames.setValue(6)
+    panel.width.setValue(80)
+    panel.height.setValue(60)
+    checks["export_then_ok"] = [panel.export() is not None,
+                                os.path.getmtime(out("panel_export_ok.gif"))]
+    calls = panel.progress_calls
+    checks["export_then_ok"] += [panel.accept(), panel.progress_calls == calls,
+                                 os.path.getmtime(out("panel_export_ok.gif")), panel.closed]
+    # Export, a setting changed, then OK: OK exports again
+    panel = cmd.Activated(path=out("panel_export_changed.gif"))
+    panel.frames.setValue(6)
+    panel.width.setValue(80)
+    panel.height.setValue(60)
+    first = panel.export()
+    panel.frames.setValue(8)
+    calls = panel.progress_calls
+    checks["export_change_ok"] = [first is not None, panel.accept(),
+                                  panel.progress_calls > calls, panel.closed]
     # Cancel closes it and writes nothing
     panel = cmd.Activated(path=out("panel_rejected.gif"))
     checks["reject"] = panel.reject()

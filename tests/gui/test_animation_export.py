@@ -192,6 +192,15 @@ def test_export_panel_ok_writes_the_file(run):
     assert c["reject"] is True and c["reject_file"] is False
 
 
+def test_ok_right_after_export_only_closes(run):
+    """Export, then OK with the same settings: one render (progress_calls unchanged by OK,
+    the file not written again); with a setting changed, OK exports again."""
+    c = step_checks(run, "export_panel")
+    exported, written, ok, no_render, written_after, closed = c["export_then_ok"]
+    assert exported and ok and no_render and closed and written_after == written
+    assert c["export_change_ok"] == [True, True, True, True]
+
+
 def test_export_panel_errors_and_cancel_are_said_in_its_status(run):
     c = step_checks(run, "export_panel")
     assert c["bad_accept"] is False and c["bad_still_open"] is True
