@@ -15,6 +15,8 @@ import FreeCAD as App
 
 from kinematics.bodies import JOINT_STYLES, MIN_FEATURE, PHYSICAL_DEFAULTS
 
+from . import resources
+
 PARAM_PATH = "User parameter:BaseApp/Preferences/Mod/RationalLinkages"
 GROUP = "Rational Linkages"
 PAGE_UI = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
@@ -120,6 +122,10 @@ def reset_default(name=None):
 
 
 def register_page():
-    """Add the page to Edit -> Preferences (GUI only)."""
+    """Add the page to Edit -> Preferences (GUI only), with the workbench's icon for its
+    group (FreeCAD looks it up as "preferences-" + the group's name in lower case, spaces
+    as underscores)."""
     import FreeCADGui as Gui
+    Gui.addIcon("preferences-" + GROUP.lower().replace(" ", "_"),
+                resources.icon_path("RationalLinkages.svg"))
     Gui.addPreferencePage(PAGE_UI, GROUP)

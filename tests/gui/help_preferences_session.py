@@ -50,10 +50,12 @@ def with_preferences(edit):
                 seen.setdefault("left_open", True)
     timer.timeout.connect(poll)
     timer.start()
+    report_before = len(report_text())
     try:
         Gui.showPreferences("Rational Linkages", 0)  # modal: returns when the dialog closes
     finally:
         timer.stop()
+    seen["report"] = report_text()[report_before:]
     return seen
 
 
@@ -67,6 +69,12 @@ def group_names(dialog):
         if model is not None:
             names += [model.index(r, 0).data() for r in range(model.rowCount())]
     return [n for n in names if n]
+
+
+def report_text():
+    """The Report view's text (FreeCAD's warnings, such as a missing icon, land there)."""
+    view = Gui.getMainWindow().findChild(QtGui.QTextEdit, "Report view")
+    return view.toPlainText() if view is not None else ""
 
 
 def page_values(page):

@@ -55,6 +55,7 @@ def test_preferences_page_is_registered_and_shows_the_defaults(run):
     assert ok.get("error") is None and not ok.get("left_open")
     assert ok["page_found"] is True
     assert "Rational Linkages" in ok["groups"]
+    assert "Cannot find icon" not in ok["report"], ok["report"]   # its icon, not a big X
     assert ok["shown"] == c["defaults_before"]   # a fresh user.cfg: the built-in values
     assert c["defaults_before"]["hub_radius"] == 8.0
     assert c["defaults_before"]["joint_style"] == "pin"
