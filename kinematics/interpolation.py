@@ -653,8 +653,9 @@ def _quadratic(poses, parameters):
                       np.linalg.norm(np.asarray(qs[j], float)))
         if _is_zero(b, scale):
             raise InterpolationError(f"poses {i} and {j} lie on a line of the Study quadric "
-                                     "(their relative motion is a half-turn or a pure "
-                                     "translation): no Bennett motion through the poses")
+                                     "(their relative motion is a pure rotation, with no "
+                                     "slide along its axis, or a pure translation): no "
+                                     "Bennett motion through the poses")
     mus = [b02 * (t1 - t2) / b12, b01 * (t2 - t1) / b12]
     coeffs = _lagrange_curve(qs, [t1, t2], mus)
     curve = _curve(_back_to_original_frame(coeffs, first))

@@ -193,6 +193,16 @@ def test_bad_poses(poses, message):
         MotionInterpolation.interpolate(poses)
 
 
+def test_three_poses_a_quarter_turn_apart_are_said_to_be_a_pure_rotation():
+    """Two poses related by a 90 degree rotation with no slide lie on a line of the Study
+    quadric (the polar form of 1 and q is q's dual scalar part, -d/2 sin(phi/2): zero for
+    d = 0 at any angle): the message says a pure rotation, not a half-turn."""
+    quarter = [math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4), 0, 0, 0, 0]
+    with pytest.raises(InterpolationError, match="pure rotation, with no slide") as error:
+        MotionInterpolation.interpolate([EQ4[0], quarter, EQ4[2]])
+    assert "half-turn" not in str(error.value)
+
+
 def test_interpolation_error_is_a_value_error():
     assert issubclass(InterpolationError, ValueError)
 
