@@ -303,12 +303,12 @@ class PoseFramesCommand(_MechanismGeometryCommand):
     def GetResources(self):
         return {"Pixmap": resources.icon_path("PoseFrames.svg"),
                 "MenuText": "Tool frames as p&lacements...",
-                "ToolTip": "Add a \"Poses\" group of small coordinate frames: the tool frame "
-                           "at a number of driving angles over one cycle, each a Placement "
-                           "for use in other workbenches"}
+                "ToolTip": "Add a \"Tool frames\" group of small coordinate frames: the tool "
+                           "frame at a number of driving angles over one cycle, each a "
+                           "Placement for use in other workbenches"}
 
     def Activated(self, count=None, doc=None, motion=None):
-        """The "Poses" group of `count` frames (asked in a dialog when None, default
+        """The "Tool frames" group of `count` frames (asked in a dialog when None, default
         DEFAULT_COUNT); None when the dialog is cancelled or after an error (shown)."""
         from .tool_path_geometry import MAX_POSE_FRAMES, make_pose_frames
         if count is None:

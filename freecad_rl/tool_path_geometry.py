@@ -6,9 +6,9 @@
   (kinematics.tool_path_curve), in mm.  It links to the mechanism's Motion driver and is
   rebuilt on recompute from the driver's kinematics and scale (Motion.MechanismData,
   Motion.Scale: what places the links), so it follows any change of them.
-* make_pose_frames: a group labelled "Poses" of small coordinate frames (Part::Feature,
+* make_pose_frames: a group labelled "Tool frames" of small coordinate frames (Part::Feature,
   three axis lines x, y, z) whose Placements are the tool frame at equally spaced driving
-  angles, in mm; each has its angle in degrees (property Angle) and label ("Pose_030deg").
+  angles, in mm; each has its angle in degrees (property Angle) and label ("ToolFrame_030deg").
 
 Both live in the mechanism's Assembly, as the tool path and the tool frame do: their
 coordinates are the base link's frame, which is the Assembly's.
@@ -39,8 +39,10 @@ MAX_POSE_FRAMES = 360
 #: Axis length of a pose frame: this fraction of the linkage's size (its home line model's
 #: largest extent, mechanism_document.home_extent, in mm).
 FRAME_FRACTION = 0.08
-#: The group property that names the Motion driver a "Poses" group belongs to.
+#: The group property that names the Motion driver a "Tool frames" group belongs to.
 POSES_OF = "PoseFramesOf"
+#: The label of make_pose_frames' group.
+TOOL_FRAMES_LABEL = "Tool frames"
 
 
 def nurbs_curve(nurbs):
@@ -158,7 +160,7 @@ def _check_valid(objects):
 
 
 def pose_frames_of(motion):
-    """The "Poses" group of a Motion driver's pose frames, or None."""
+    """The "Tool frames" group of a Motion driver's pose frames, or None."""
     return next((o for o in motion.Document.Objects if o.TypeId == "App::DocumentObjectGroup"
                  and same_object(getattr(o, POSES_OF, None), motion)), None)
 
@@ -171,13 +173,15 @@ def _frame_count(count):
 
 
 def _frame_label(angle):
-    """"Pose_030deg" for whole degrees, else "Pose_051.43deg" (unique: the angles are at
-    least a degree apart)."""
-    return f"Pose_{angle:03.0f}deg" if float(angle).is_integer() else f"Pose_{angle:06.2f}deg"
+    """"ToolFrame_030deg" for whole degrees, else "ToolFrame_051.43deg" (unique: the angles
+    are at least a degree apart)."""
+    return (f"ToolFrame_{angle:03.0f}deg" if float(angle).is_integer()
+            else f"ToolFrame_{angle:06.2f}deg")
 
 
 def make_pose_frames(doc, count=12, motion=None):
-    """A group labelled "Poses" of `count` (1 to MAX_POSE_FRAMES) coordinate frames whose
+    """A group labelled "Tool frames" (apart from the task poses' group "Poses") of `count`
+    (1 to MAX_POSE_FRAMES) coordinate frames whose
     Placements are the tool frame (mm, base frame) at the driving angles 0, 360/count, ...
     degrees; each frame's axes are FRAME_FRACTION of the linkage's size long.  A second
     call replaces the frames of the group it made before.  One undo step; returns the
@@ -193,17 +197,17 @@ def make_pose_frames(doc, count=12, motion=None):
     with transaction(doc, "Create pose frames"):
         group = pose_frames_of(motion)
         if group is None:
-            group = doc.addObject("App::DocumentObjectGroup", "Poses")
-            group.Label = "Poses"
+            group = doc.addObject("App::DocumentObjectGroup", "ToolFrames")
             group.addProperty("App::PropertyLink", POSES_OF, "Poses",
                               "the Motion driver whose tool frame these frames are")
             group.setEditorMode(POSES_OF, 1)
             setattr(group, POSES_OF, motion)
             _add_to_assembly(motion, group)
+        group.Label = TOOL_FRAMES_LABEL      # also a group made as "Poses" before
         for old in list(group.Group):
             doc.removeObject(old.Name)
         for angle, placement in zip(angles, placements):
-            frame = doc.addObject("Part::Feature", "Pose")
+            frame = doc.addObject("Part::Feature", "ToolFrame")
             frame.Label = _frame_label(angle)
             frame.addProperty("App::PropertyAngle", "Angle", "Pose",
                               "the driving angle (joint 0, degrees) of this tool pose")

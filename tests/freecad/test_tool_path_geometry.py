@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Issue 13, item 3, headless: the tool path as a real FreeCAD B-spline edge and the tool
-poses as a "Poses" group of frames (freecad_rl.tool_path_geometry), on the paper's Bennett
+poses as a "Tool frames" group of frames (freecad_rl.tool_path_geometry), on the paper's Bennett
 and 6R documents."""
 
 import math
@@ -106,10 +106,10 @@ def test_a_second_call_returns_the_same_curve(built):
 def test_pose_frames_are_the_tool_frame_at_equal_angles(built):
     doc, motion, mechanism, scale, _, _ = built
     group = tpg.make_pose_frames(doc, 12)
-    assert group.TypeId == "App::DocumentObjectGroup" and group.Label == "Poses"
+    assert group.TypeId == "App::DocumentObjectGroup" and group.Label == "Tool frames"
     assert group.getParentGeoFeatureGroup() == mechanism_assembly(motion)
     frames = group.Group
-    assert [f.Label for f in frames] == [f"Pose_{30 * k:03d}deg" for k in range(12)]
+    assert [f.Label for f in frames] == [f"ToolFrame_{30 * k:03d}deg" for k in range(12)]
     _assert_frames(frames, mechanism, scale, [30.0 * k for k in range(12)])
     for frame in frames:
         assert len(frame.Shape.Edges) == 3
@@ -138,11 +138,12 @@ def test_pose_frames_again_replace_the_old_ones(built):
     doc, motion, mechanism, scale, _, _ = built
     first = tpg.make_pose_frames(doc, 12, motion=motion)
     assert len(first.Group) == 12
+    first.Label = "Poses001"          # as a group made before the "Tool frames" label
     again = tpg.make_pose_frames(doc, 7, motion=motion)
-    assert again == first
+    assert again == first and again.Label == "Tool frames"
     assert [g for g in doc.Objects if g.TypeId == "App::DocumentObjectGroup"] == [first]
-    assert len([o for o in doc.Objects if o.Label.startswith("Pose_")]) == 7
-    assert [f.Label for f in again.Group][:2] == ["Pose_000deg", "Pose_051.43deg"]
+    assert len([o for o in doc.Objects if o.Label.startswith("ToolFrame_")]) == 7
+    assert [f.Label for f in again.Group][:2] == ["ToolFrame_000deg", "ToolFrame_051.43deg"]
     _assert_frames(again.Group, mechanism, scale, [360.0 * k / 7 for k in range(7)])
 
 
@@ -196,7 +197,7 @@ def test_save_and_reopen_keeps_it_working(tmp_path, bennett):
         group = tpg.pose_frames_of(motion)
         assert group is not None and len(group.Group) == 6
         assert len(tpg.make_pose_frames(doc, 4).Group) == 4    # still found: replaced
-        assert len([o for o in doc.Objects if o.Label.startswith("Pose_")]) == 4
+        assert len([o for o in doc.Objects if o.Label.startswith("ToolFrame_")]) == 4
     finally:
         App.closeDocument(doc.Name)
 

@@ -220,7 +220,7 @@ def test_tool_path_and_pose_frame_commands_are_one_undo_step_each(run):
     assert c["curve_undo_steps"] == 1
     assert c["curve_after_undo"] is False and c["new_after_curve_undo"] == []
     label, count, labels = c["poses"]
-    assert label == "Poses" and count == 6 and len(set(labels)) == 6
+    assert label == "Tool frames" and count == 6 and len(set(labels)) == 6
     assert c["poses_undo_steps"] == 1 and c["new_after_poses_undo"] == []
     assert c["dialog_default"] == [12] and c["dialog_frames"] == 4
     assert c["messages"] == []
