@@ -10,13 +10,16 @@ mechanism of `motion` (or of `job`) if given, else on the document's only (or se
 """
 
 import csv
+import json
 import math
 import os
+import re
 from concurrent.futures import ThreadPoolExecutor, TimeoutError as FutureTimeout
 
 import FreeCAD as App
 import Mesh
 
+from kinematics.atomic_file import read_text_file
 from kinematics.bodies import LAP_SCREW, MEMBRANE, PHYSICAL_DEFAULTS
 from kinematics.slicer import find_slicer, slice_stl
 
@@ -24,13 +27,22 @@ from .mechanism_document import BED_DEFAULTS, current_mechanism
 from .printing import prepare_print
 from .writing import prepare_folder, write_file
 
-__all__ = ["export_mechanism", "MechanismExport", "prepare_folder", "export_stl",
+__all__ = ["export_mechanism", "MechanismExport", "earlier_export", "prepare_folder",
+           "export_stl",
            "export_step", "export_plates", "export_parts_list", "export_design_csv",
            "slice_parts",
            "placed_mesh", "placed_shape", "PLATE_FORMATS"]
 
 #: File formats of the plates.
 PLATE_FORMATS = ("3mf", "stl")
+#: The file in an export folder that lists what export_mechanism wrote there: versioned
+#: JSON {"version": 1, "files": [names in the folder]}.
+MANIFEST = "export.json"
+MANIFEST_VERSION = 1
+MANIFEST_MAX_BYTES = 1 << 20
+#: The files of an export made before manifests (a folder with parts.csv and no manifest).
+_UNLISTED_EXPORT = re.compile(r"^((Link\d+[ab]?|Pin\d+)\.(stl|step)|plate_\d+\.(3mf|stl)|"
+                              r"parts\.csv|parts\.txt|design\.csv)$")
 
 
 def _job(doc, job, motion):
@@ -260,12 +272,44 @@ def _value(sheet, alias):
 
 class MechanismExport:
     """What export_mechanism wrote: paths, job (the printing.PrintJob: parts, plates,
-    hardware) and warnings (parts that do not fit the bed)."""
+    hardware), removed (the paths of an earlier export's files in the folder that this one
+    did not write again, deleted) and warnings (parts that do not fit the bed)."""
 
-    def __init__(self, paths, job):
+    def __init__(self, paths, job, removed=()):
         self.paths = paths
         self.job = job
+        self.removed = list(removed)
         self.warnings = list(job.warnings)
+
+
+def earlier_export(folder):
+    """The files (paths) of an earlier export_mechanism in `folder` that are still there:
+    those its manifest (MANIFEST) lists, or for an export made before manifests (parts.csv,
+    no manifest) the files named as an export names them.  Only plain names inside the
+    folder count; a manifest that cannot be read lists nothing."""
+    manifest = os.path.join(folder, MANIFEST)
+    if os.path.isfile(manifest):
+        try:
+            data = json.loads(read_text_file(manifest, MANIFEST_MAX_BYTES, "export manifest"))
+        except (OSError, ValueError):
+            return []
+        files = data.get("files") if isinstance(data, dict) and \
+            data.get("version") == MANIFEST_VERSION else None
+        names = [n for n in files if isinstance(n, str) and n == os.path.basename(n)
+                 and n not in ("", ".", "..", MANIFEST)] if isinstance(files, list) else []
+    elif os.path.isfile(os.path.join(folder, "parts.csv")):
+        names = [n for n in os.listdir(folder) if _UNLISTED_EXPORT.match(n)]
+    else:
+        names = []
+    return [os.path.join(folder, n) for n in sorted(set(names))
+            if os.path.isfile(os.path.join(folder, n))]
+
+
+def _write_manifest(folder, paths):
+    text = json.dumps({"version": MANIFEST_VERSION,
+                       "files": sorted(os.path.basename(p) for p in paths)}, indent=1)
+    return write_file(os.path.join(folder, MANIFEST),
+                      lambda tmp: open(tmp, "w", encoding="utf-8").write(text + "\n"))
 
 
 def export_mechanism(doc, folder, plates=True, plate_format="3mf", progress=None,
@@ -273,11 +317,15 @@ def export_mechanism(doc, folder, plates=True, plate_format="3mf", progress=None
     """Everything to print the mechanism, into `folder`: one STL and one STEP per printed
     part (print orientation), with plates=True the plates (plate_<k>.3mf or .stl), the
     parts list (parts.csv, parts.txt: with PrusaSlicer's estimates when it is installed
-    and `slicer`, see slice_parts) and the design table (design.csv).  progress(fraction,
-    text) as for printing.prepare_print (return False to cancel).  Returns a
-    MechanismExport; its warnings name the parts that do not fit the bed."""
+    and `slicer`, see slice_parts) and the design table (design.csv), and a manifest of
+    those files (MANIFEST).  The files of an earlier export into the folder
+    (earlier_export) that this one does not write again are deleted once it has written
+    its own, so two exports never mix; other files stay.  progress(fraction, text) as for
+    printing.prepare_print (return False to cancel).  Returns a MechanismExport; its
+    warnings name the parts that do not fit the bed."""
     motion, _, _ = current_mechanism(doc, motion)
     folder = prepare_folder(folder)
+    old = earlier_export(folder)
 
     def step(fraction, text):
         if progress is not None and progress(fraction, text) is False:
@@ -298,5 +346,14 @@ def export_mechanism(doc, folder, plates=True, plate_format="3mf", progress=None
                     else lambda f, t: progress(0.85 + 0.14 * f, t))
     paths += export_parts_list(doc, folder, job)
     paths.append(export_design_csv(doc, os.path.join(folder, "design.csv"), job.motion))
+    # never two exports mixed in one folder: the earlier one's files not written again go
+    written = {os.path.abspath(p) for p in paths}
+    removed = [p for p in old if os.path.abspath(p) not in written]
+    for path in removed:
+        try:
+            os.remove(path)
+        except FileNotFoundError:
+            pass
+    _write_manifest(folder, paths)
     step(1.0, "done")
-    return MechanismExport(paths, job)
+    return MechanismExport(paths, job, removed)

@@ -400,6 +400,11 @@ class ExportPanel(LongWorkPanel):
             lines.append(("No plates (laying out is off)", OK_COLOR))
         lines.append((", ".join(n for n in names if n in ("parts.csv", "parts.txt",
                                                            "design.csv")), OK_COLOR))
+        if result.removed:
+            lines.append((f"Removed {len(result.removed)} files of the earlier export there "
+                          "that this one does not write again: "
+                          + ", ".join(os.path.basename(p) for p in result.removed),
+                          WARNING_COLOR))
         lines += [(f"\N{WARNING SIGN} {w}", WARNING_COLOR) for w in result.warnings]
         self._show_status(lines)
         self.status.setToolTip(folder)

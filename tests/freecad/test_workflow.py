@@ -285,6 +285,46 @@ def test_export_mechanism(doc, tmp_path):
     assert not [f for f in os.listdir(tmp_path / "print") if ".tmp" in f]
 
 
+def test_a_second_export_into_the_folder_does_not_mix_with_the_first(doc, bennett,
+                                                                      tmp_path):
+    """Pins, then M3 screws, into one folder: the pins' files go (result.removed), the
+    parts list lists screws, the manifest lists exactly the second export's files, and a
+    file of the user's stays.  An export made before manifests (parts.csv, no manifest)
+    is recognised by its file names."""
+    folder = str(tmp_path / "print")
+    freecad_rl.make_mechanism(bennett, doc, scale=200.0)
+    first = freecad_rl.export_mechanism(doc, folder, slicer=False)
+    notes = os.path.join(folder, "notes.txt")
+    with open(notes, "w", encoding="utf-8") as fh:
+        fh.write("mine\n")
+    screwed = App.newDocument("RLTestM3")
+    try:
+        freecad_rl.make_mechanism(bennett, screwed, scale=200.0, cells={"joint_style": "M3"})
+        second = freecad_rl.export_mechanism(screwed, folder, slicer=False)
+    finally:
+        App.closeDocument(screwed.Name)
+    pins = sorted(os.path.basename(p) for p in first.paths
+                  if os.path.basename(p).startswith("Pin"))
+    assert len(pins) == 8                                   # four pins: STL and STEP
+    assert sorted(os.path.basename(p) for p in second.removed) == pins
+    left = set(os.listdir(folder))
+    assert not any(name.startswith("Pin") for name in left) and "notes.txt" in left
+    assert left == {os.path.basename(p) for p in second.paths} | {"notes.txt", "export.json"}
+    with open(os.path.join(folder, "export.json"), encoding="utf-8") as fh:
+        manifest = json.load(fh)
+    assert manifest == {"version": 1,
+                        "files": sorted(os.path.basename(p) for p in second.paths)}
+    with open(os.path.join(folder, "parts.txt"), encoding="utf-8") as fh:
+        assert "M3" in fh.read()
+    # before manifests: the names tell
+    os.remove(os.path.join(folder, "export.json"))
+    for name in ("Pin7.stl", "plate_9.3mf"):
+        with open(os.path.join(folder, name), "w", encoding="utf-8") as fh:
+            fh.write("old\n")
+    earlier = {os.path.basename(p) for p in freecad_rl.export.earlier_export(folder)}
+    assert {"Pin7.stl", "plate_9.3mf", "parts.csv"} <= earlier and "notes.txt" not in earlier
+
+
 def test_edited_physical_model_survives_save_and_open(tmp_path):
     """A mechanism file keeps its connection points: opening it does not refit them."""
     from kinematics import FactorizationProvider, RationalMechanism
