@@ -327,6 +327,7 @@ class LinkFeature(FeatureProxy):
     @staticmethod
     def add_properties(obj):
         _add_link_properties(obj)
+        _report_cell_errors()     # from now on, a Design cell in error is named at recompute
 
     def dimensions(self, obj):
         """LinkDimensions from the properties (mm, degrees)."""
@@ -983,6 +984,40 @@ def _error_text(obj):
         except ValueError as exc:
             return f"{exc} ({binding.group(1)})"
     return " ".join(why.split())
+
+
+class _CellErrorReport:
+    """Document observer: after a recompute, the links and pins that a Design cell put in
+    error get one line per cell in the report view, naming the cell and what it must hold
+    (_error_text).  FreeCAD's own message names only the property binding ("Failed to
+    convert to Quantity in property binding 'Mechanism#Pin2.HubRadius'"), and the feature's
+    execute, which says it for a number out of range, does not run then."""
+
+    def slotRecomputedDocument(self, doc):  # noqa: N802 - FreeCAD's name
+        broken = {}
+        for obj in doc.Objects:
+            if proxy_type(obj) not in (LINK_TYPE, PIN_TYPE) or "Invalid" not in obj.State \
+                    or not _BINDING_ERROR.search(obj.getStatusString()):
+                continue
+            broken.setdefault(_error_text(obj), []).append(obj.Label)
+        for text, labels in broken.items():
+            report_error(f"{doc.Label}: {text}, so {', '.join(labels)} "
+                         f"{'is' if len(labels) == 1 else 'are'} in error")
+
+
+def report_error(text):
+    """One line in the report view (FreeCAD's console: nothing shows headless)."""
+    App.Console.PrintError(text + "\n")
+
+
+_CELL_ERROR_REPORT = []
+
+
+def _report_cell_errors():
+    """Register _CellErrorReport once."""
+    if not _CELL_ERROR_REPORT:
+        _CELL_ERROR_REPORT.append(_CellErrorReport())
+        App.addDocumentObserver(_CELL_ERROR_REPORT[0])
 
 
 def invalid_objects(objects):

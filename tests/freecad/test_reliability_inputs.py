@@ -75,6 +75,22 @@ def test_wrong_cell_is_named_and_nothing_is_built(mech, alias, content, words):
                                                        "never.csv"))
 
 
+def test_text_in_a_cell_is_named_in_the_report_at_recompute(mech, monkeypatch):
+    """Text in a Design cell: FreeCAD's own message names only a property binding; the
+    report view also gets one line (mechanism_document.report_error) that names the cell,
+    what it must hold and the parts it puts in error."""
+    doc, motion, sheet = mech
+    users = _users(doc, motion, "hub_radius")
+    reported = []
+    monkeypatch.setattr(mechanism_document, "report_error", reported.append)
+    _set(sheet, "hub_radius", "abc")
+    doc.recompute()
+    ours = [line for line in reported if "Design cell hub_radius" in line]
+    assert len(ours) == 1, reported
+    assert "not a number: 'abc'" in ours[0]
+    assert all(p.Label in ours[0] for p in users)
+
+
 @pytest.mark.parametrize("content", ["=5", "=5 mm", "=0.5 cm"])
 def test_plain_numbers_are_mm_and_units_convert(mech, content):
     doc, motion, sheet = mech
