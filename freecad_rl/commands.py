@@ -400,7 +400,7 @@ class SynthesisCommand:
         return {"Pixmap": resources.icon_path("Synthesis.svg"),
                 "MenuText": "S&ynthesis from poses",
                 "ToolTip": "Build the linkage whose tool frame passes through the selected "
-                           "3 or 4 Poses (in selection order; none selected: the Poses "
+                           "2, 3 or 4 Poses (in selection order; none selected: the Poses "
                            "group): a Synthesis feature that updates the mechanism whenever "
                            "a pose moves and the document is recomputed"}
 
@@ -414,13 +414,13 @@ class SynthesisCommand:
         doc = doc or (getattr(poses[0], "Document", None) if poses else None) or \
             App.ActiveDocument
         if doc is None:
-            _show_error(self.NAME, "Open a document with 3 or 4 Pose objects first.")
+            _show_error(self.NAME, "Open a document with 2, 3 or 4 Pose objects first.")
             return None
         if poses is None:
             poses = [o for o in Gui.Selection.getSelection(doc.Name)
                      if proxy_type(o) == rl_synthesis.POSE_TYPE] or _document_poses(doc)
-        if len(poses) not in (3, 4):
-            _show_error(self.NAME, f"Select 3 or 4 Pose objects (selected or in the "
+        if len(poses) not in (2, 3, 4):
+            _show_error(self.NAME, f"Select 2, 3 or 4 Pose objects (selected or in the "
                         f"\"Poses\" group: {len(poses)}); Add pose makes them.")
             return None
         QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
@@ -468,7 +468,7 @@ class SolutionExplorerCommand(_PanelCommand):
         found = _syntheses(doc)
         if not found:
             _show_error(self.NAME, "The active document has no Synthesis feature: select "
-                        "3 or 4 Poses and run Synthesis from poses first.")
+                        "2, 3 or 4 Poses and run Synthesis from poses first.")
             return None
         for obj in Gui.Selection.getSelection(doc.Name):
             if proxy_type(obj) == rl_synthesis.SYNTHESIS_TYPE:

@@ -6,7 +6,7 @@
   coordinate frame (x red, y green, z blue) with its number.  It can be moved with the
   Transform dragger or attached to other geometry like any placed object.  Poses live in a
   group labelled "Poses" (numbered from 1 in the group's order).
-* make_synthesis(poses): a Synthesis feature (App::FeaturePython) linked to 3 or 4 Poses,
+* make_synthesis(poses): a Synthesis feature (App::FeaturePython) linked to 2, 3 or 4 Poses,
   and the mechanism document it drives (mechanism_document.make_mechanism).  On every
   recompute after a pose, Family, Lambda, CollisionFree or Margin changed it interpolates
   the poses (3: the Bennett motion; 4: member Lambda of cubic family Family), factorizes,
@@ -241,7 +241,7 @@ class SynthesisFeature(FeatureProxy):
     @staticmethod
     def add_properties(obj):
         props = (("Poses", "App::PropertyLinkList", "Synthesis",
-                  "the 3 or 4 Pose objects (in order: the first is reached at home)"),
+                  "the 2, 3 or 4 Pose objects (in order: the first is reached at home)"),
                  ("Family", "App::PropertyInteger", "Synthesis",
                   "4 poses: which of the (one or two) families of cubic motions, from 0"),
                  ("Lambda", "App::PropertyFloat", "Synthesis",
@@ -291,8 +291,8 @@ def synthesis_motion(obj):
 
 def _pose_placements(obj):
     poses = list(obj.Poses)
-    if len(poses) not in (3, 4):
-        raise ValueError(f"needs 3 or 4 poses, has {len(poses)}")
+    if len(poses) not in (2, 3, 4):
+        raise ValueError(f"needs 2, 3 or 4 poses, has {len(poses)}")
     bad = [p.Label for p in poses if p.isValid() is False]
     if bad:
         raise ValueError(f"invalid pose object(s): {', '.join(bad)}")
@@ -430,7 +430,7 @@ def _add_synthesis_cells(sheet, synthesis):
 
 def make_synthesis(poses, family=0, lam=0.0, doc=None, collision_free=False,
                    margin=PREFERENCE, unit=None):
-    """A Synthesis feature over `poses` (3 or 4 Pose objects; Placements or Matrices, mm,
+    """A Synthesis feature over `poses` (2, 3 or 4 Pose objects; Placements or Matrices, mm,
     become Pose objects first) and the mechanism it drives, in one undo step.
 
     The mechanism's scale is `unit` (mm per unit of the kinematics; None: the largest
@@ -448,8 +448,8 @@ def make_synthesis(poses, family=0, lam=0.0, doc=None, collision_free=False,
         pose_objects = [p if proxy_type(p) == POSE_TYPE else make_pose(p, doc)
                         for p in poses]
         placements = [_placement(p) for p in pose_objects]
-        if len(placements) not in (3, 4):
-            raise ValueError(f"a synthesis needs 3 or 4 poses, got {len(placements)}")
+        if len(placements) not in (2, 3, 4):
+            raise ValueError(f"a synthesis needs 2, 3 or 4 poses, got {len(placements)}")
         kinematic_poses, unit = poses_from_placements(placements, unit)
         mechanism, _ = mechanism_from_poses(kinematic_poses, family, lam)
         motion = make_mechanism(mechanism, doc, scale=unit, collision_free=collision_free,

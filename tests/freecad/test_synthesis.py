@@ -53,6 +53,8 @@ def _pose_parameters(synthesis):
     poses, _ = poses_from_placements(placements, unit=float(_motion(synthesis).Scale))
     if len(poses) == 4:
         return [math.inf] + list(pose_families(poses)[synthesis.Family].parameters)
+    if len(poses) == 2:
+        return [math.inf, 0.0]       # the two-pose rule's (kinematics.interpolation)
     return [math.inf, -1.0, 1.0]     # the quadratic's default parameters
 
 
@@ -250,6 +252,21 @@ def test_three_poses_give_a_bennett(doc):
     _assert_loop_closed(motion)
 
 
+def test_two_poses_give_a_bennett(doc):
+    """Two poses (as New mechanism from poses takes them): the two-pose Bennett, through
+    both, following a moved pose."""
+    poses = [syn.make_pose(p, doc) for p in _placements([EQ4[0], EQ4[2]], 40.0)]
+    synthesis = syn.make_synthesis(poses, doc=doc, unit=40.0)
+    motion = _motion(synthesis)
+    assert len(motion.LinkNames) == 4
+    _assert_tool_frame_reaches_poses(synthesis)
+    poses[1].Placement = _rotated(poses[1].Placement, 4.0, axis=(0, 0, 1))
+    doc.recompute()
+    assert "Invalid" not in synthesis.State, synthesis.Status
+    _assert_tool_frame_reaches_poses(synthesis)
+    _assert_loop_closed(motion)
+
+
 def test_collision_free_reruns_on_recompute(doc):
     """The paper's Bennett (Eq. 2) through three of its poses, at make demo's scale, where
     it has a collision-free design."""
@@ -268,8 +285,10 @@ def test_collision_free_reruns_on_recompute(doc):
 
 def test_bad_input_leaves_the_document(doc):
     names = {o.Name for o in doc.Objects}
-    with pytest.raises(ValueError, match="3 or 4 poses"):
-        syn.make_synthesis(_placements(EQ4[:2]), doc=doc, unit=SCALE)
+    with pytest.raises(ValueError, match="2, 3 or 4 poses"):
+        syn.make_synthesis(_placements(EQ4[:1]), doc=doc, unit=SCALE)
+    with pytest.raises(ValueError, match="2, 3 or 4 poses"):
+        syn.make_synthesis(_placements(EQ4 + EQ4[:1]), doc=doc, unit=SCALE)
     assert {o.Name for o in doc.Objects} == names
     same = _placements([EQ4[0], EQ4[1], EQ4[1], EQ4[3]])
     with pytest.raises(ValueError, match="same pose"):
