@@ -178,10 +178,11 @@ _UNSET = "<unset: FreeCAD's default>"
 
 
 class _KeptAsItWas:
-    """Context manager: while it is open, pictures are saved by PICTURE_METHOD and the
-    mechanism may move; afterwards the mechanism's angle, the 3D view's camera, the undo
-    history and the picture method are as they were.  Angle changes join a transaction
-    of the caller (a task panel's), else one that is aborted at the end."""
+    """Context manager: while it is open, pictures are saved by PICTURE_METHOD, nothing is
+    selected (a selected link would be drawn in the highlight colour) and the mechanism
+    may move; afterwards the mechanism's angle, the 3D view's camera, the selection, the
+    undo history and the picture method are as they were.  Angle changes join a
+    transaction of the caller (a task panel's), else one that is aborted at the end."""
 
     def __init__(self, doc, motion, view):
         self.doc, self.motion, self.view = doc, motion, view
@@ -206,6 +207,10 @@ class _KeptAsItWas:
         name, method = PICTURE_METHOD
         self.method = self.parameters.GetString(name, _UNSET)
         self.parameters.SetString(name, method)
+        import FreeCADGui as Gui
+        self.selection = [(item.Object, list(item.SubElementNames))
+                          for item in Gui.Selection.getSelectionEx(self.doc.Name)]
+        Gui.Selection.clearSelection()
         return self
 
     def __exit__(self, *exc):
@@ -223,7 +228,20 @@ class _KeptAsItWas:
                 self.parameters.RemString(name)
             else:
                 self.parameters.SetString(name, self.method)
+            self._reselect()
         return False
+
+    def _reselect(self):
+        import FreeCADGui as Gui
+        for obj, subs in self.selection:
+            try:
+                if subs:
+                    for sub in subs:
+                        Gui.Selection.addSelection(obj, sub)
+                else:
+                    Gui.Selection.addSelection(obj)
+            except (RuntimeError, ReferenceError):   # deleted meanwhile
+                pass
 
 
 class _Renderer:

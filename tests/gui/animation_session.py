@@ -115,6 +115,21 @@ def gif_small(checks):
     checks["files_in_folder"] = [n for n in folder_listing(OUT) if "small" in n]
 
 
+def gif_selection(checks):
+    """A selected link is drawn as the others in the animation, and stays selected."""
+    doc, motion = state["doc"], state["motion"]
+    link = doc.getObject(motion.LinkNames[1])
+    Gui.Selection.clearSelection()
+    plain = _export("plain.gif", frames=3, size=(200, 150))[0]
+    Gui.Selection.addSelection(link)
+    process_events(0.2)
+    selected = _export("selected.gif", frames=3, size=(200, 150))[0]
+    checks["files"] = [plain, selected]
+    checks["selection_after"] = [o.Name for o in Gui.Selection.getSelection(doc.Name)]
+    checks["link"] = link.Name
+    Gui.Selection.clearSelection()
+
+
 def gif_default(checks):
     """The issue's speed target: 120 frames of 800 x 600 (the defaults) <= 15 s."""
     doc, motion = state["doc"], state["motion"]
@@ -455,6 +470,6 @@ def menu_and_toolbar(checks):
         checks[name]["active"] = bool(commands.COMMANDS[name].IsActive())
 
 
-start([setup, gif_small, gif_default, gif_standard_view, mp4, bad_arguments, cancel,
-       export_panel, geometry_commands, animate_panel, animate_document_closed,
+start([setup, gif_small, gif_selection, gif_default, gif_standard_view, mp4, bad_arguments,
+       cancel, export_panel, geometry_commands, animate_panel, animate_document_closed,
        menu_and_toolbar])

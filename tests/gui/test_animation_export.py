@@ -22,10 +22,9 @@ sys.path.insert(0, HERE)
 from launcher import (keep_screenshots, run_session, save_mechanism_file,  # noqa: E402
                       step_checks)
 
-STEPS = ["setup", "gif_small", "gif_default", "gif_standard_view", "mp4", "bad_arguments",
-         "cancel", "export_panel", "geometry_commands", "animate_panel",
-         "animate_document_closed", "menu_and_toolbar",
-         "done"]
+STEPS = ["setup", "gif_small", "gif_selection", "gif_default", "gif_standard_view", "mp4",
+         "bad_arguments", "cancel", "export_panel", "geometry_commands", "animate_panel",
+         "animate_document_closed", "menu_and_toolbar", "done"]
 
 
 @pytest.fixture(scope="module")
@@ -103,6 +102,15 @@ def test_small_gif_leaves_everything_as_it_was(run):
     total = c["progress_last"][1]
     assert c["progress_first"] == [0, total] and c["progress_last"] == [total, total]
     assert total >= 24 and c["progress_monotone"] is True
+
+
+def test_a_selected_link_is_not_highlighted_in_the_animation(run):
+    c = step_checks(run, "gif_selection")
+    plain, selected = (gif_frames(path)[0] for path in c["files"])
+    assert len(plain) == len(selected) == 3
+    for a, b in zip(plain, selected):
+        assert changed_fraction(a, b) < 0.002
+    assert c["selection_after"] == [c["link"]]
 
 
 def test_default_gif_120_frames_800x600(run):
