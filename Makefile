@@ -26,6 +26,6 @@ test-freecad1:
 	@tools/test-freecad1.sh
 
 benchmark: setup
-	@for b in core interpolation collision frames clearance animation explorer export; do \
+	@for b in core interpolation collision frames clearance animation explorer export demo; do \
 	    echo "=== benchmarks/bench_$$b.py ==="; \
 	    tools/run.sh $(PYTHON) benchmarks/bench_$$b.py || exit $$?; done

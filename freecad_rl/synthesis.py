@@ -63,7 +63,8 @@ AXIS_COLORS = [(0.85, 0.1, 0.1), (0.1, 0.65, 0.1), (0.1, 0.2, 0.9)]
 # --- Pose --------------------------------------------------------------------------------
 
 class ViewProviderPose(IconViewProvider):
-    """A Pose's view: its frame with coloured axes, and its number beside the origin."""
+    """A Pose's view: its frame with coloured axes, and its number beside the origin
+    (shown and hidden with the Pose: under a switch that follows its Visibility)."""
 
     ICON = "Pose.svg"
 
@@ -77,8 +78,19 @@ class ViewProviderPose(IconViewProvider):
         self._text = coin.SoText2()
         for node in (color, self._offset, self._text):
             self._label.addChild(node)
-        vobj.RootNode.addChild(self._label)
+        self._label_switch = coin.SoSwitch()
+        self._label_switch.addChild(self._label)
+        vobj.RootNode.addChild(self._label_switch)
         self._update_label(vobj.Object)
+        self._show_label(vobj)
+
+    def _show_label(self, vobj):
+        if hasattr(self, "_label_switch"):
+            self._label_switch.whichChild = 0 if vobj.Visibility else -1
+
+    def onChanged(self, vobj, prop):  # noqa: N802 - FreeCAD's name
+        if prop == "Visibility":
+            self._show_label(vobj)
 
     def _update_label(self, obj):
         if not hasattr(self, "_text") or not hasattr(obj, "Index"):

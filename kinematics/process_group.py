@@ -41,8 +41,9 @@ def kill_group(pid):
 
 
 def run_in_group(command, env=None, timeout=None, on_line=None, quiet_after=None,
-                 on_quiet=None):
-    """Run `command` (a list) in a process group of its own; return (returncode, output).
+                 on_quiet=None, cwd=None):
+    """Run `command` (a list; in folder `cwd` if given) in a process group of its own;
+    return (returncode, output).
 
     Standard output and error are read together, line by line, as the command prints them:
     on_line(line) (without the newline) for each.  When the command prints nothing for
@@ -50,7 +51,7 @@ def run_in_group(command, env=None, timeout=None, on_line=None, quiet_after=None
     each further quiet spell).  timeout (s, None: none): after it the group is killed and
     ProcessGroupTimeout raised.  The group is killed on every way out, so that processes
     the command started and left behind (an Xvfb whose parent died) end too."""
-    process = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL,
+    process = subprocess.Popen(command, env=env, cwd=cwd, stdin=subprocess.DEVNULL,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                errors="replace", start_new_session=True)
     lines = queue.Queue()

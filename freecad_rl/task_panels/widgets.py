@@ -148,10 +148,30 @@ def progress_bar(steps):
     return bar
 
 
+class SteadyLabel(QtGui.QLabel):
+    """A word-wrapped label that never gets lower while it is shown: it keeps the height
+    of the longest text it has shown at its width, so that the buttons under it stay where
+    they are when a job's shorter status replaces a longer one."""
+
+    def __init__(self, text=""):
+        super().__init__(text)
+        self.setWordWrap(True)
+
+    def setText(self, text):  # noqa: N802 - Qt's name
+        if self.isVisible():
+            self._hold(self.height())          # the height the text so far was given
+        super().setText(text)
+        if self.isVisible():
+            self._hold(self.heightForWidth(self.width()))
+
+    def _hold(self, height):
+        if height > self.minimumHeight():
+            self.setMinimumHeight(height)
+
+
 def status_label():
     """A status line of the status area: wraps, selectable; its colour says what it is."""
-    label = QtGui.QLabel()
-    label.setWordWrap(True)
+    label = SteadyLabel()
     label.setTextInteractionFlags(QtCore.Qt.TextSelectableByMouse)
     label.setFrameShape(QtGui.QFrame.StyledPanel)
     label.setMargin(3)
@@ -397,8 +417,7 @@ class LongWorkPanel(Panel):
         self._cancel_requested = False
         self.progress_calls = 0
         self.progress = self.add_status(progress_bar(self.PROGRESS_STEPS))
-        self.step_label = QtGui.QLabel()
-        self.step_label.setWordWrap(True)
+        self.step_label = SteadyLabel("\N{NO-BREAK SPACE}")   # a line high from the start
         self.add_status(self.step_label)
 
     def add_run_buttons(self, run_text, run_tip, cancel_tip):

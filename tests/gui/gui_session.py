@@ -20,7 +20,8 @@ import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
 sys.path.insert(0, os.environ["RL_GUI_TESTS"])
-from session_support import (OUT, dialog_button, eventually, image_stats, in_sight,  # noqa: E402
+from session_support import (OUT, dialog_button, eventually, global_rect, image_stats,  # noqa: E402
+                             in_sight,
                              make_default_button, mouse, new_document, process_events,
                              record_message_boxes, results, send_key,
                              small_window_with_help_stub, start, task_view, window_shot)
@@ -681,6 +682,12 @@ def type_and_press_enter(panel, widget, text):
     return len(defaults)
 
 
+def button_places(panel):
+    """Where (global x, y of the top left corner) the panel's Run and Cancel buttons are."""
+    return [[global_rect(b).x(), global_rect(b).y()]
+            for b in (panel.run_button, panel.cancel_button)]
+
+
 def collision_free_command(checks):
     """Make collision-free on the paper's Bennett (Eq. 2) at 200 mm per unit."""
     commands = state["commands"]
@@ -717,8 +724,10 @@ def collision_free_command(checks):
     def press_cancel():
         seen["running"] = panel.running
         seen["progress_calls"] = panel.progress_calls
+        seen["buttons_running"] = button_places(panel)
         seen["reject"] = panel.reject()  # what the task dialog's Cancel/Close calls
     QtCore.QTimer.singleShot(400, press_cancel)
+    checks["buttons_before_run"] = button_places(panel)
     t0 = time.perf_counter()
     checks["cancel_result"] = panel.run()
     results["timings"]["cancelled_search_s"] = round(time.perf_counter() - t0, 3)

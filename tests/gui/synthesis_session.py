@@ -223,6 +223,13 @@ def add_poses(checks):
     checks["valid"] = [valid(p) for p in poses]
     checks["active_with_poses"] = {
         name: bool(commands.COMMANDS[name].IsActive()) for name in OUR_COMMANDS}
+    # the number label is shown and hidden with its Pose (a Coin switch under it)
+    switches = []
+    for visible in (False, True):
+        poses[0].ViewObject.Visibility = visible
+        process_events(0.1)
+        switches.append(poses[0].ViewObject.Proxy._label_switch.whichChild.getValue())
+    checks["label_switch_hidden_shown"] = switches
 
 
 def synthesis_command(checks):

@@ -309,6 +309,9 @@ def test_make_collision_free_command(gui_run):
     # Cancel while the search runs: it stops, the panel stays, the cells are unchanged
     assert c["cancel_seen"]["running"] is True and c["cancel_seen"]["progress_calls"] > 0
     assert c["cancel_seen"]["reject"] is False
+    # Run and Cancel stay where they were when the job starts (a click aimed at Cancel
+    # hits it)
+    assert c["cancel_seen"]["buttons_running"] == c["buttons_before_run"]
     assert c["cancel_result"] is None and "cancelled" in c["cancel_status"]
     assert c["cancel_still_open"] is True and c["cancel_not_running"] is True
     assert c["cancel_cells_unchanged"] is True and c["cancel_unchanged"] == []
@@ -434,7 +437,7 @@ def test_export_panel_settings(gui_run):
 def test_export_panel_writes_the_print_files(gui_run):
     c = step_checks(gui_run, "export_panel")
     assert c["result"] == "MechanismExport"
-    assert c["paths"] == PRINT_FILES and c["files"] == PRINT_FILES
+    assert c["paths"] == PRINT_FILES and c["files"] == sorted(PRINT_FILES + ["export.json"])
     assert c["all_nonempty"] is True and c["plate_is_3mf"] is True
     assert c["parts_csv"][0] == ["part", "kind", "count", "plate"]
     printed = [row for row in c["parts_csv"][1:] if row[1] != "hardware"]

@@ -86,6 +86,7 @@ def test_add_pose_at_the_origin_beside_the_last_and_at_placements(run):
     assert c["indices"] == [1, 2, 3, 4]
     assert max(c["placement_errors"]) < 1e-9
     assert all(c["valid"])
+    assert c["label_switch_hidden_shown"] == [-1, 0]     # the number hides with its Pose
 
 
 def test_add_pose_takes_a_selected_objects_placement(run):
