@@ -475,13 +475,12 @@ def bad_input(checks):
     App.setActiveDocument(doc.Name)
     Gui.ActiveDocument = Gui.getDocument(doc.Name)
     poses = state["bennett_poses"]
-    # two Poses selected
+    # one Pose selected (2, 3 or 4 make a synthesis)
     Gui.Selection.clearSelection()
-    for pose in poses[:2]:
-        Gui.Selection.addSelection(pose)
+    Gui.Selection.addSelection(poses[0])
     names = sorted(o.Name for o in doc.Objects)
     n = len(messages)
-    checks["two_selected"] = [commands.COMMANDS["RL_Synthesis"].Activated() is None,
+    checks["one_selected"] = [commands.COMMANDS["RL_Synthesis"].Activated() is None,
                               messages[n:]]
     # a fourth pose equal to the third: no motion through them
     Gui.Selection.clearSelection()

@@ -251,10 +251,10 @@ def test_three_poses_have_nothing_to_explore(run):
 
 def test_bad_selections_give_a_message_not_a_traceback(run):
     c = step_checks(run, "bad_input")
-    refused, said = c["two_selected"]
+    refused, said = c["one_selected"]
     assert refused and len(said) == 1
     kind, title, text = said[0]
-    assert kind == "error" and title == "Synthesis from poses" and "3 or 4" in text
+    assert kind == "error" and title == "Synthesis from poses" and "2, 3 or 4" in text
     assert "Traceback" not in text
     refused, said = c["same_pose"]
     assert refused and len(said) == 1 and said[0][0] == "error"
@@ -263,7 +263,7 @@ def test_bad_selections_give_a_message_not_a_traceback(run):
     active, refused, said = c["explorer_without_synthesis"]
     assert active is False and refused and len(said) == 1 and "Synthesis" in said[0][2]
     active, refused, said = c["synthesis_without_poses"]
-    assert active is False and refused and len(said) == 1 and "3 or 4" in said[0][2]
+    assert active is False and refused and len(said) == 1 and "2, 3 or 4" in said[0][2]
     assert c["dialog_open"] is False
 
 
