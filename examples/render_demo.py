@@ -27,7 +27,7 @@ from PySide import QtCore
 ANGLES = (0.0, 120.0, 240.0)
 #: Step (degrees) of the demo's OCC sweep: a sampled cross-check of the certified clearance
 #: (the tests sweep at 2 degrees).
-SWEEP_STEP = 10.0
+SWEEP_STEP = 30.0
 #: Least time (s) between two progress lines of one step.
 PROGRESS_EVERY = 5.0
 
