@@ -29,7 +29,7 @@ from .writing import check_writable, write_file
 __all__ = ["export_animation", "check_animation_arguments", "frame_angles", "gif_durations",
            "FORMATS", "STANDARD_VIEWS", "MIN_FRAMES", "MAX_FRAMES", "MIN_SIDE", "MAX_SIDE",
            "MIN_FPS", "MAX_FPS", "MAX_GIF_FPS", "MAX_GIF_PIXELS", "FFMPEG_PACKAGE",
-           "CANCELLED"]
+           "FITTED_VIEW", "CANCELLED"]
 
 #: File extension -> what is written.
 FORMATS = {".gif": "animated GIF", ".mp4": "MP4 video (H.264, yuv420p)"}
@@ -56,6 +56,8 @@ STANDARD_VIEWS = {"Isometric": (0.424708, 0.17592, 0.339851, 0.820473),
                   "Front": (_HALF, 0.0, 0.0, _HALF), "Rear": (0.0, _HALF, _HALF, 0.0),
                   "Top": (0.0, 0.0, 0.0, 1.0), "Bottom": (1.0, 0.0, 0.0, 0.0),
                   "Left": (-0.5, 0.5, 0.5, -0.5), "Right": (0.5, 0.5, 0.5, 0.5)}
+#: The `view` name of the 3D view's own direction, fitted to the cycle like a standard view.
+FITTED_VIEW = "Fitted"
 #: Driving angles sampled to fit a standard view to the cycle, and to choose a GIF's colours.
 FIT_SAMPLES = 24
 PALETTE_SAMPLES = 4
@@ -78,8 +80,8 @@ def check_animation_arguments(path, frames=120, fps=30, size=(800, 600), view=No
     """(path, extension, frames, fps, (width, height), view) checked: the extension one of
     FORMATS, frames a whole number MIN_FRAMES..MAX_FRAMES, fps MIN_FPS..MAX_FPS (a GIF at
     most MAX_GIF_FPS), width and height whole numbers MIN_SIDE..MAX_SIDE (even for MP4),
-    a GIF at most MAX_GIF_PIXELS pixels in all, `view` None or a name of STANDARD_VIEWS
-    (any case); the folder of `path` writable.  ValueError (OSError for the folder) naming
+    a GIF at most MAX_GIF_PIXELS pixels in all, `view` None, FITTED_VIEW or a name of
+    STANDARD_VIEWS (any case); the folder of `path` writable.  ValueError (OSError for the folder) naming
     what is wrong."""
     if not isinstance(path, (str, os.PathLike)) or not os.fspath(path):
         raise ValueError(f"the animation's path must be a file name, got {path!r:.60}")
@@ -105,10 +107,11 @@ def check_animation_arguments(path, frames=120, fps=30, size=(800, 600), view=No
                          f"the {MAX_GIF_PIXELS / 1e6:.0f} million it may hold in memory: "
                          "fewer frames, a smaller size, or an MP4 video")
     if view is not None:
-        names = {name.lower(): name for name in STANDARD_VIEWS}
+        names = {name.lower(): name for name in (FITTED_VIEW, *STANDARD_VIEWS)}
         if not isinstance(view, str) or view.strip().lower() not in names:
-            raise ValueError(f"unknown view {view!r:.40}: use None (the 3D view's camera) or "
-                             f"one of {', '.join(STANDARD_VIEWS)}")
+            raise ValueError(f"unknown view {view!r:.40}: use None (the 3D view's camera), "
+                             f"{FITTED_VIEW!r} (its direction, fitted to the cycle) or one of "
+                             f"{', '.join(STANDARD_VIEWS)}")
         view = names[view.strip().lower()]
     check_writable(path)
     return path, extension, frames, fps, (width, height), view
@@ -284,16 +287,20 @@ class _Renderer:
         return rgb
 
     def fit(self, view_name, angles, parts):
-        """Turn the camera to the standard view `view_name` and fit it to `parts` (document
-        objects with a Shape) over `angles`: their bounding boxes, placed at each angle and
-        taken in the camera's axes (x right, y up, z back), fill the frame (FIT_SLACK).
-        From the shapes, not the scene graph: what else the view shows does not count."""
+        """Turn the camera to the standard view `view_name` (FITTED_VIEW: keep its direction)
+        and fit it to `parts` (document objects with a Shape) over `angles`: their bounding
+        boxes, placed at each angle and taken in the camera's axes (x right, y up, z back),
+        fill the frame (FIT_SLACK).  From the shapes, not the scene graph: what else the
+        view shows does not count."""
         from pivy import coin
-        x, y, z, w = STANDARD_VIEWS[view_name]
+        camera = self.view.getCameraNode()
+        if view_name == FITTED_VIEW:
+            x, y, z, w = camera.orientation.getValue().getValue()
+        else:
+            x, y, z, w = STANDARD_VIEWS[view_name]
         norm = math.sqrt(x * x + y * y + z * z + w * w)
         turn = App.Rotation(x / norm, y / norm, z / norm, w / norm)
         to_camera = turn.inverted()
-        camera = self.view.getCameraNode()
         camera.orientation.setValue(coin.SbRotation(*turn.Q))
         corners = {}
         for obj in parts:
@@ -410,7 +417,7 @@ def export_animation(doc, path, frames=120, fps=30, size=(800, 600), view=None, 
     H.264 video (yuv420p) through ffmpeg.  `frames` frames at driving angles 360 k / frames
     degrees, each `size` = (width, height) pixels, rendered offscreen from the document's
     3D view: its camera, or with `view` (a name of STANDARD_VIEWS) that direction fitted to
-    the whole cycle.  progress(done, total) is called before the first step and after each
+    the whole cycle (FITTED_VIEW: the camera's own direction, fitted).  progress(done, total) is called before the first step and after each
     (fitting and colour samples, then the frames); returning False cancels (RuntimeError
     "cancelled").  The file is written atomically: cancelled or failed, nothing is left and
     an old file is intact.  The mechanism's angle, the 3D view's camera and the undo

@@ -13,6 +13,7 @@ from .widgets import LongWorkPanel, button, error_text, set_status, standard_but
 
 FILE_FILTER = "Animated GIF (*.gif);;MP4 video, H.264 (*.mp4)"
 CURRENT_VIEW = "Current view"
+FITTED_VIEW = "Current direction, fitted to the cycle"
 
 
 def default_animation_path(doc):
@@ -38,8 +39,8 @@ def _int_box(low, high, value, suffix="", tip=""):
 class AnimationExportPanel(LongWorkPanel):
     """One full cycle of the driving joint rendered from the 3D view into a GIF or an MP4
     file (animation.export_animation): file (by its extension), frames, frames per second,
-    width and height in pixels, the view (the 3D view's camera, or a standard view fitted
-    to the cycle).  Export (or OK, which then closes the panel) writes the file with a
+    width and height in pixels, the view (the 3D view's direction fitted to the cycle, the
+    default; its camera as it is; or a standard view fitted to the cycle).  Export (or OK, which then closes the panel) writes the file with a
     progress bar; Cancel stops it and leaves no file (an old one intact).  The document
     does not change.  Errors are said in the status.  For tests: path (line edit), frames,
     fps, width, height (spin boxes), view (combo box), browse(), run() / export() (the
@@ -75,11 +76,14 @@ class AnimationExportPanel(LongWorkPanel):
         self.height = _int_box(animation.MIN_SIDE, animation.MAX_SIDE, 600, " px",
                                "Height of the frames (even for MP4)")
         self.view = QtGui.QComboBox()
+        self.view.addItem(FITTED_VIEW, animation.FITTED_VIEW)
         self.view.addItem(CURRENT_VIEW, None)
         for name in animation.STANDARD_VIEWS:
             self.view.addItem(f"{name} (fitted to the cycle)", name)
-        self.view.setToolTip("The 3D view's camera as it is, or a standard view fitted to "
-                             "the whole cycle; the 3D view is as it was afterwards")
+        self.view.setToolTip("The 3D view's direction with the whole cycle filling the "
+                             "frame (the default), the 3D view's camera as it is, or a "
+                             "standard view fitted to the whole cycle; the 3D view is as it "
+                             "was afterwards")
         form.addRow("Frames", self.frames)
         form.addRow("Speed", self.fps)
         form.addRow("Width", self.width)

@@ -128,6 +128,7 @@ class CollisionPanel(Panel):
     TITLE = "Collision check"
     ICON = "CollisionCheck.svg"
     HELP = "collision"
+    FILL = True  # the table of pairs and the plot grow into the task view's height
 
     def __init__(self, doc, run=True, motion=None):
         super().__init__()
@@ -168,9 +169,8 @@ class CollisionPanel(Panel):
         form.addRow("Margin", self.margin)
         box.addLayout(form)
         self.pairs = pairs_tree()
-        self.pairs.setMaximumHeight(140)
         self.pairs.currentItemChanged.connect(self._pair_changed)
-        box.addWidget(self.pairs)
+        box.addWidget(self.pairs, 1)
         self.figure, canvas = plot_canvas()
         if self.figure is None:
             self.canvas = None
@@ -181,8 +181,8 @@ class CollisionPanel(Panel):
             self.canvas = canvas
             canvas.mpl_connect("button_press_event", self._plot_clicked)
             canvas.setToolTip("Click to move the mechanism to that angle")
-            box.addWidget(canvas)
-        self.layout.addWidget(group)
+            box.addWidget(canvas, 1)
+        self.layout.addWidget(group, 1)
         self.clearance_timer = debounce(self.update_clearance, 300)
         self.margin.valueChanged.connect(lambda *_: self.clearance_timer.start())
 

@@ -256,25 +256,31 @@ def _task_view(widget):
 class FitScroll(QtGui.QScrollArea):
     """The panel's body: scrolls inside the panel, as high as the task view leaves room for
     (after the task dialog's buttons, the panel's title and its status area), so that the
-    task view itself does not scroll them out of sight."""
+    task view itself does not scroll them out of sight.  With `fill`, it asks for all of
+    that room, so that the body's growing widgets (tables, plots) take the task view's
+    empty space below."""
 
     MIN_HEIGHT = 120
 
-    def __init__(self, body):
+    def __init__(self, body, fill=False):
         super().__init__()
         self.setWidget(body)
         self.setWidgetResizable(True)
         self.setFrameShape(QtGui.QFrame.NoFrame)
         self.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAsNeeded)
         self.view = None
+        self.fill = fill
+        self._room = 0
         self._pending = False
         self._excess = 0
 
     def sizeHint(self):  # noqa: N802 - Qt's name
-        """All of the body (a scroll area's own hint stops at 24 lines)."""
+        """All of the body (a scroll area's own hint stops at 24 lines); with `fill`, at
+        least the room the task view leaves."""
         hint = self.widget().sizeHint()
+        height = hint.height() + 2 * self.frameWidth()
         return QtCore.QSize(hint.width() + self.verticalScrollBar().sizeHint().width(),
-                            hint.height() + 2 * self.frameWidth())
+                            max(height, self._room) if self.fill else height)
 
     def showEvent(self, event):  # noqa: N802 - Qt's name
         super().showEvent(event)
@@ -327,6 +333,9 @@ class FitScroll(QtGui.QScrollArea):
         room = max(room, self.MIN_HEIGHT)
         if abs(room - self.maximumHeight()) > 1:
             self.setMaximumHeight(room)
+        if self.fill and abs(room - self._room) > 1:
+            self._room = room
+            self.updateGeometry()
 
 
 class Panel:
@@ -337,6 +346,7 @@ class Panel:
     TITLE = ""
     ICON = "RationalLinkages.svg"
     HELP = None  # the section of the help page
+    FILL = False  # the body takes all of the task view's height (FitScroll's fill)
 
     def __init__(self):
         self.form = QtGui.QWidget()
@@ -358,7 +368,7 @@ class Panel:
         body = QtGui.QWidget()
         self.layout = QtGui.QVBoxLayout(body)
         self.layout.setContentsMargins(0, 0, 4, 0)
-        self.body = FitScroll(body)
+        self.body = FitScroll(body, self.FILL)
         outer.addWidget(self.body, 1)
         self._keep_enter = _KeepEnter(self.form)
         self.form.installEventFilter(self._keep_enter)

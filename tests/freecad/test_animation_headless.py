@@ -139,6 +139,8 @@ def test_standard_views_are_known_in_any_case(bennett_doc, tmp_path):
             animation.export_animation(bennett_doc, tmp_path / "a.gif", view=view)
     assert animation.check_animation_arguments(tmp_path / "a.gif", view=" front ")[5] == \
         "Front"
+    assert animation.check_animation_arguments(tmp_path / "a.gif", view="fitted")[5] == \
+        animation.FITTED_VIEW
 
 
 def test_a_missing_or_unwritable_folder_is_an_oserror_naming_the_path(bennett_doc, tmp_path):

@@ -143,16 +143,21 @@ def gif_default(checks):
 
 
 def gif_standard_view(checks):
-    """view="Isometric": that direction, fitted to the cycle; the 3D view's camera as it
-    was afterwards."""
+    """view="Isometric": that direction, fitted to the cycle; view="Fitted": the 3D view's
+    direction (Front, zoomed out), fitted; the 3D view's camera as it was afterwards."""
     doc, motion = state["doc"], state["motion"]
     view = Gui.getDocument(doc.Name).ActiveView
     view.viewFront()
+    Gui.SendMsgToActiveView("ViewFit")
+    for _ in range(3):   # the mechanism a small part of the view
+        Gui.SendMsgToActiveView("ZoomOut")
     process_events(0.1)
     before = document_state(doc, motion)
     checks["path"], checks["seconds"], _ = _export("iso.gif", frames=12, size=(240, 180),
                                                    view="Isometric")
     checks["front_path"], _, _ = _export("front.gif", frames=12, size=(240, 180))
+    checks["fitted_path"], _, _ = _export("fitted.gif", frames=12, size=(240, 180),
+                                          view="Fitted")
     checks["unchanged"] = unchanged(before, doc, motion, checks)
     view.viewIsometric()
     Gui.SendMsgToActiveView("ViewFit")

@@ -588,6 +588,15 @@ def collision_panel(checks):
     panel.list.setCurrentRow(1)  # as if the user clicked the second entry
     checks["click_moves"] = abs(float(motion.Angle) - records[1]["angle"]) < 1e-6
     clearance_checks(checks, panel, doc)
+    # the table of pairs grows into the task view's height (no empty space below it)
+    process_events(0.3)
+    row_height = max(panel.pairs.sizeHintForRow(0), 1)
+    checks["pair_rows_in_sight"] = panel.pairs.viewport().height() // row_height
+    view = task_view()
+    checks["task_view_scrolls"] = view.verticalScrollBar().maximum() if view else None
+    checks["panel_bottom_gap"] = (view.viewport().height()
+                                  - panel.form.mapTo(view.viewport(), QtCore.QPoint(
+                                      0, panel.form.height())).y()) if view else None
     window_shot("collision_panel.png")
     checks["reject"] = panel.reject()
     checks["cancel_unchanged"] = diff(before, snapshot(doc))

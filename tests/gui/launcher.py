@@ -13,6 +13,15 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 
 
+def _first_display():
+    """Where xvfb-run -a starts looking for a free X display: 100 apart per pytest-xdist
+    worker (gw0 99, gw1 199, ...), so that two workers starting a session at the same moment
+    cannot pick the same one."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    number = int(worker[2:]) if worker[2:].isdigit() else 0
+    return 99 + 100 * number
+
+
 def run_session(script, out, env=None, user_cfg=None, timeout=900, screen="1600x1200x24"):
     """Run tests/gui/`script` with RL_GUI_OUT=out (and `env`), FreeCAD's user.cfg at
     `user_cfg` when given; return its results dict.  Fails when no results were written.
@@ -22,7 +31,8 @@ def run_session(script, out, env=None, user_cfg=None, timeout=900, screen="1600x
     full_env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     full_env.update(RL_GUI_OUT=str(out), RL_GUI_TESTS=HERE, QTWEBENGINE_DISABLE_SANDBOX="1")
     full_env.update({k: str(v) for k, v in (env or {}).items()})
-    command = ["xvfb-run", "-a", "-s", f"-screen 0 {screen}", "freecad"]
+    command = ["xvfb-run", "-a", "-n", str(_first_display()), "-s", f"-screen 0 {screen}",
+               "freecad"]
     if user_cfg is not None:
         command += ["-u", str(user_cfg)]
     try:

@@ -124,21 +124,31 @@ def test_default_gif_120_frames_800x600(run):
     assert all(c["unchanged"].values()), c["unchanged"]
 
 
+def moving_span(frames):
+    """The largest share of the frame's width or height that what moves over the cycle
+    spans."""
+    moved = np.zeros(frames[0].shape[:2], dtype=bool)
+    for frame in frames[1:]:
+        moved |= np.any(np.abs(frame - frames[0]) > 30, axis=2)
+    rows, cols = np.nonzero(moved)
+    height, width = moved.shape
+    return max((rows.max() - rows.min()) / height, (cols.max() - cols.min()) / width)
+
+
 def test_a_standard_view_is_fitted_and_the_view_restored(run):
     c = step_checks(run, "gif_standard_view")
     iso, _, _ = gif_frames(c["path"])
     front, _, _ = gif_frames(c["front_path"])
-    assert len(iso) == len(front) == 12
+    fitted, _, _ = gif_frames(c["fitted_path"])
+    assert len(iso) == len(front) == len(fitted) == 12
     assert changed_fraction(iso[0], front[0]) > 0.01      # another direction
     assert_moves(iso)
+    assert_moves(fitted)
     # fitted: what moves over the cycle spans most of the frame's width or height
-    moved = np.zeros(iso[0].shape[:2], dtype=bool)
-    for frame in iso[1:]:
-        moved |= np.any(np.abs(frame - iso[0]) > 30, axis=2)
-    rows, cols = np.nonzero(moved)
-    height, width = moved.shape
-    span = max((rows.max() - rows.min()) / height, (cols.max() - cols.min()) / width)
-    assert span > 0.6, span
+    assert moving_span(iso) > 0.6
+    # the 3D view's own direction (Front), fitted: more of the frame than the view as it is
+    assert moving_span(fitted) > 0.6
+    assert moving_span(fitted) > moving_span(front) + 0.05
     assert all(c["unchanged"].values()), c["unchanged"]   # the camera is back to Front
 
 
@@ -191,7 +201,8 @@ def test_export_panel_ok_writes_the_file(run):
     c = step_checks(run, "export_panel")
     assert c["is_active"] is True and c["panel"] == "AnimationExportPanel"
     assert c["dialog_open"] is True
-    assert c["defaults"] == [f"{c['label']}.gif", 120, 30, 800, 600, None]
+    # the default view: the 3D view's direction, fitted to the cycle
+    assert c["defaults"] == [f"{c['label']}.gif", 120, 30, 800, 600, "Fitted"]
     assert c["ok"] is True and c["closed"] is True
     frames, _, loop = gif_frames(c["ok_result"])
     assert len(frames) == 12 and frames[0].shape == (120, 160, 3) and loop == 0
