@@ -250,13 +250,15 @@ class ExportCommand(_MechanismPanelCommand):
                            "STL), the parts list and design.csv into a folder, with progress "
                            "and Cancel"}
 
-    def Activated(self, folder=None, doc=None, motion=None):
+    def Activated(self, folder=None, doc=None, motion=None, slicer=True):
         """Open the panel (returned); with `folder`, export there at once with plates in
-        3MF and return the paths written (None after an error, which is shown)."""
+        3MF (and PrusaSlicer's estimates unless slicer=False) and return the paths written
+        (None after an error, which is shown)."""
         if folder is None:
             return super().Activated(doc, motion)
         result = _act_busy(self.NAME, doc, motion,
-                           lambda d, m: export.export_mechanism(d, folder, motion=m))
+                           lambda d, m: export.export_mechanism(d, folder, motion=m,
+                                                                slicer=slicer))
         if result is None:
             return None
         paths = result.paths

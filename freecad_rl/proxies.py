@@ -1,10 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Common ground of the workbench's FeaturePython proxies and view providers.
 
-Feature proxies keep JSON-safe state only (their Type tag; FreeCAD 0.20 calls
-__getstate__/__setstate__, 1.x dumps/loads), add their properties if missing on creation and
-on restore (migration of older documents), and give objects saved without the GUI their view
-provider when the document is opened in the GUI.
+Feature proxies keep JSON-safe state only (their Type tag and the key of the solid they
+built; FreeCAD 0.20 calls __getstate__/__setstate__, 1.x dumps/loads), add their properties
+if missing on creation and on restore (migration of older documents), and give objects saved
+without the GUI their view provider when the document is opened in the GUI.
 """
 
 import json
@@ -94,11 +94,21 @@ class FeatureProxy:
         ensure_view_provider(obj, self.VIEW_PROVIDER)
 
     def __getstate__(self):
-        return {"Type": self.TYPE}
+        """The Type tag and, for a solid, the dimensions it was built from (BuiltKey): the
+        file holds that solid, so moving a part after the document is opened again does not
+        rebuild it (a rebuild of every part would take seconds)."""
+        state = {"Type": self.TYPE}
+        if getattr(self, "_built_key", None) is not None:
+            state["BuiltKey"] = list(self._built_key)
+        return state
 
     def __setstate__(self, state):
-        self.Type = (state or {}).get("Type", self.TYPE)
+        state = state or {}
+        self.Type = state.get("Type", self.TYPE)
         self._reset()
+        key = state.get("BuiltKey")
+        if isinstance(key, list) and all(isinstance(v, (int, float, str)) for v in key):
+            self._built_key = tuple(key)
 
     dumps = __getstate__
     loads = __setstate__

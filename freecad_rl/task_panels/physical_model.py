@@ -22,11 +22,12 @@ def joint_numbers(text, link, n):
 class PhysicalModelPanel(Panel):
     """Slider and spin box per connection point cp0_i, cp1_i (mm, the Design cells); the
     collision status of the physical model follows every change at once, also while a slider
-    is dragged (milliseconds); the Design cells and the links (a rebuild of their solids)
-    follow when the slider is let go or rests for REBUILD_MS.  Errors name the joints by
-    number.  OK also
-    stores the connection points in the Motion driver's mechanism data; Cancel restores the
-    cells.  For tests: set_value(link, which, mm), apply_changes(), status_ok, accept(),
+    is dragged (milliseconds); the Design cells and the links (a rebuild of their solids,
+    seconds) follow when the slider is let go, or after REBUILD_MS without a change of a
+    spin box or of a slider moved by keys or wheel.  Not during a drag: FreeCAD's progress
+    bar drops mouse input during a long recompute, which would end the drag short of the
+    mouse.  Errors name the joints by number.  OK also stores the connection points in the
+    Motion driver's mechanism data; Cancel restores the cells.  For tests: set_value(link, which, mm), apply_changes(), status_ok, accept(),
     reject()."""
 
     TITLE = "Edit physical model"
@@ -95,7 +96,8 @@ class PhysicalModelPanel(Panel):
 
     def set_value(self, link, which, mm, apply=True):
         """Set cp{which}_{link} to `mm`: the physical model and its collision status now,
-        the cell and the links now (apply=True) or after REBUILD_MS without a change."""
+        the cell and the links now (apply=True), or after REBUILD_MS without a change (when
+        no slider is held: then when it is let go)."""
         mm = float(mm)
         link, which = int(link), int(which)
         self.pending[link, which] = mm
@@ -117,7 +119,8 @@ class PhysicalModelPanel(Panel):
             self._update_status()
         if apply:
             return self.apply_changes()
-        self.timer.start()
+        if not any(slider.isSliderDown() for slider in self.sliders.values()):
+            self.timer.start()   # a held slider applies when it is let go
         return None
 
     def apply_changes(self):

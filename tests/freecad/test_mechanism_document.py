@@ -443,7 +443,7 @@ def test_angle_changes_do_not_rebuild_shapes(doc, sixr, monkeypatch, capsys):
 
 # --- save / reopen ----------------------------------------------------------------------------
 
-def test_save_and_reopen(tmp_path, bennett):
+def test_save_and_reopen(tmp_path, bennett, monkeypatch):
     doc = App.newDocument("RLMechSave")
     motion = freecad_rl.make_mechanism(bennett, doc, scale=BENNETT_SCALE)
     motion.Angle = 45.0
@@ -466,13 +466,21 @@ def test_save_and_reopen(tmp_path, bennett):
             assert link.Shape.Volume == pytest.approx(volume, rel=1e-9)
         restored = RationalMechanism.from_dict(json.loads(motion.MechanismData))
         assert restored.to_dict() == bennett.to_dict()
+        # moving after the reopen places the file's solids: no link or pin is rebuilt
+        calls = _count_link_solid(monkeypatch)
+        pin_calls = []
+        real_pin = mechanism_document.pin_solid
+        monkeypatch.setattr(mechanism_document, "pin_solid",
+                            lambda dim: pin_calls.append(dim) or real_pin(dim))
         for angle in (200.0, 317.5):
             motion.Angle = angle
             doc.recompute()
             assert all(link.isValid() for link in links)
             _check_hubs_on_axes(doc, bennett, angle, BENNETT_SCALE)
+        assert calls == [] and pin_calls == []
         _set_cell(doc, "hub_radius", "=10 mm")
         doc.recompute()
+        assert len(calls) == 4 and len(pin_calls) == 4   # a cell changed: all rebuilt
         for link, volume in zip(links, volumes):
             assert link.isValid()
             assert link.Shape.Volume > volume * 1.05

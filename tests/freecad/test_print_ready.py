@@ -587,7 +587,7 @@ def test_too_small_bed_warns_and_leaves_parts_off_the_plates(prototype, tmp_path
         doc.recompute()
         bed = (_cell_mm(doc, "bed_x"), _cell_mm(doc, "bed_y"), _cell_mm(doc, "bed_z"))
         assert bed[0] == pytest.approx(20.0)
-        result = freecad_rl.export_mechanism(doc, str(tmp_path))
+        result = freecad_rl.export_mechanism(doc, str(tmp_path), slicer=False)
     finally:
         _set_cell(doc, "bed_x", old)
         doc.recompute()

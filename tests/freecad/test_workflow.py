@@ -274,7 +274,7 @@ def test_mechanism_source_for_save(doc):
 
 def test_export_mechanism(doc, tmp_path):
     workflow.make_mechanism_from_polynomials(BENNETT, doc)
-    result = freecad_rl.export_mechanism(doc, str(tmp_path / "print"))
+    result = freecad_rl.export_mechanism(doc, str(tmp_path / "print"), slicer=False)
     names = sorted(os.path.basename(p) for p in result.paths)
     labels = print_labels(freecad_rl.printed_parts(doc))
     assert len(labels) == 12             # four links in two halves each, four pins

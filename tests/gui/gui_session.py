@@ -220,6 +220,21 @@ def inactive_without_document(checks):
         for doc_name in list(App.listDocuments()):
             App.closeDocument(doc_name)
         process_events()
+    # an empty document open: both panels build into it, no new document
+    for name in ("RL_NewFromPolynomial", "RL_NewFromPoses"):
+        empty = new_document("EmptyDoc")
+        Gui.runCommand(name, 0)
+        process_events(0.1)
+        panel = task_panels.active_panel()
+        if name == "RL_NewFromPolynomial":
+            panel.set_polynomials(BENNETT)
+        else:
+            panel.set_poses_text("\n".join(", ".join(str(c) for c in p) for p in POSES[:3]))
+        accepted = panel.accept()
+        checks[f"{name}_into_empty_document"] = [
+            accepted, accepted and panel.result.Document is empty, len(App.listDocuments())]
+        App.closeDocument(empty.Name)
+        process_events()
     doc = new_document("GuiTest")
     state["doc"] = doc
     checks["empty_document"] = active_states()
@@ -845,7 +860,9 @@ def physical_model_panel(checks):
         link1.Shape.BoundBox != bb_before
     checks["status_after_change"] = panel.status.text()
     checks["status_ok_type"] = isinstance(panel.status_ok, bool)
-    # drag a slider with the mouse: the model follows while the button is still held
+    # drag a slider with the mouse: the physical model and its status follow while the
+    # button is held; the cells and links (a rebuild of seconds, during which FreeCAD's
+    # progress bar drops mouse input) only when it is let go, however long it rests
     slider = panel.sliders[2, 0]
     panel.body.ensureWidgetVisible(slider)
     process_events(0.1)
@@ -859,14 +876,11 @@ def physical_model_panel(checks):
     target = panel.slider_origins[2, 0] + slider.value() / panel.SLIDER_STEPS_PER_MM
     live = panel.mechanism.connection_points[2][0] * panel.scale
     status_live = bool(abs(live - target) < 1e-6)
-    t0 = time.perf_counter()
-    while abs(float(sheet.get("cp0_2").Value) - target) > 1e-6 and \
-            time.perf_counter() - t0 < 10.0:      # a deadline, not a speed test
-        process_events(0.005)
+    process_events(panel.REBUILD_MS / 1000 + 0.7)   # at rest, still held
     checks["drag"] = {
         "pressed": pressed, "still_down": slider.isSliderDown(), "status_live": status_live,
-        "moved_by_mm": round(float(sheet.get("cp0_2").Value) - cp_pressed, 6),
-        "follows_slider": abs(float(sheet.get("cp0_2").Value) - target) < 1e-6}
+        "moved_by_mm": round(target - cp_pressed, 6),
+        "cell_while_held": round(float(sheet.get("cp0_2").Value) - cp_pressed, 6)}
     mouse("release", slider, centre + QtCore.QPoint(12, 0))
     process_events(0.1)
     checks["drag"]["released_applied"] = abs(float(sheet.get("cp0_2").Value) - (
@@ -914,7 +928,7 @@ def export_command(checks):
     doc = state["doc"]
     folder = os.path.join(OUT, "export")
     n_msgs = len(messages)
-    paths = commands.COMMANDS["RL_Export"].Activated(folder)
+    paths = commands.COMMANDS["RL_Export"].Activated(folder, slicer=False)  # the files
     checks["files"] = sorted(os.path.basename(p) for p in paths)
     checks["all_exist"] = all(os.path.getsize(p) > 0 for p in paths)
     checks["reported"] = len(messages) > n_msgs and messages[-1][0] == "info"
@@ -982,7 +996,16 @@ def export_panel(checks):
     checks["browse_button"] = panel.browse_button.text()
     # joint style M3, as if chosen in the box: the cell, the pins rebuilt as screws
     volumes = [p.Shape.Volume for p in pins]
+    process_events(0.3)
+    widgets = (panel.style, panel.bed_x, panel.bed_y, panel.bed_z, panel.folder,
+               panel.run_button, panel.cancel_button)
+
+    def where():
+        return [list(global_rect(w).getRect()) for w in widgets]
+    before_m3 = where()
     panel.style.setCurrentIndex(panel.style.findData("M3"))
+    process_events(0.3)
+    checks["m3_geometry"] = [before_m3, where()]   # nothing moves when M3 is chosen
     checks["m3_cell"] = sheet.get("joint_style")
     checks["m3_pin_styles"] = [p.JointStyle for p in pins]
     checks["m3_pins_valid"] = all(p.isValid() and not p.Shape.isNull() for p in pins)
@@ -1205,7 +1228,7 @@ def two_mechanisms(checks):
         checks["unselected_save_active"] = bool(commands.COMMANDS["RL_SaveMechanism"]
                                                 .IsActive())
         Gui.Selection.addSelection(doc.Name, second.LinkNames[2])
-        paths = commands.COMMANDS["RL_Export"].Activated(folder)
+        paths = commands.COMMANDS["RL_Export"].Activated(folder, slicer=False)
         checks["selected_stl"] = sorted(os.path.basename(p) for p in paths
                                         if p.endswith(".stl"))
         checks["second_parts"] = sorted(f"{p.label}.stl"

@@ -95,6 +95,9 @@ def test_new_mechanism_commands_make_a_document(gui_run):
                         ("RL_NewFromPoses", "PosesPanel")):
         assert c[f"{name}_without_document"] == [panel, True, 1]
     assert c["built_in_new_document"] is True
+    # with an empty document open, both panels build into it (no second document)
+    for name in ("RL_NewFromPolynomial", "RL_NewFromPoses"):
+        assert c[f"{name}_into_empty_document"] == [True, True, 1], name
 
 
 def test_is_active_without_and_with_a_mechanism(gui_run):
@@ -354,11 +357,12 @@ def test_physical_model_panel(gui_run):
     assert "collision" in c["initial_status"]
     assert c["cell_changed"] == 6.0 and c["link_changed"] is True
     assert c["status_ok_type"] is True
-    # dragging a slider: the model follows while the mouse button is still held
+    # dragging a slider: the physical model's status follows while the mouse button is
+    # held; the cells (and links) stay, even at rest, until it is let go
     drag = c["drag"]
     assert drag["pressed"] is True and drag["still_down"] is True
     assert drag["status_live"] is True  # the physical model's status at once
-    assert drag["moved_by_mm"] != 0 and drag["follows_slider"] is True
+    assert drag["moved_by_mm"] != 0 and drag["cell_while_held"] == 0
     assert drag["released_applied"] is True
     # the slider moves by exactly 2 mm; the spin box shows it to its 2 decimals
     assert c["slider_applied"] == 2.0 and abs(c["slider_spin_follows"] - 2.0) <= 0.005
@@ -426,6 +430,10 @@ def test_export_panel_settings(gui_run):
     assert c["m3_cell"] == "M3" and c["m3_pin_styles"] == ["M3"] * 4
     assert c["m3_pins_valid"] is True and c["m3_links_valid"] is True
     assert c["m3_pins_rebuilt"] is True and c["m3_invalid_parts"] == []
+    # choosing M3 moves none of the panel's fields and buttons (a click meant for a bed
+    # field lands on it)
+    before, after = c["m3_geometry"]
+    assert before == after, c["m3_geometry"]
     assert "M3" in c["m3_status"]
     assert c["m3_undo_steps"] == 1 and c["m3_undo_names"] == ["Set joint style"]
     assert c["pin_cell"] == "pin" and c["pin_pins_valid"] is True
