@@ -16,6 +16,7 @@ from .clearance_doc import (clearance_report, make_collision_free, physical_part
 from .mechanism_document import (current_mechanism, find_motion, joint_pins, motion_of,
                                  motions, upgrade_document)
 from .motion_study_doc import document_motion_table, export_motion_csv, plot_motion
+from .dynamics_doc import dynamics_study, part_masses
 from .printing import prepare_print
 from .synthesis import explore_solutions, make_pose, make_synthesis
 from .tool_path_geometry import make_pose_frames, make_tool_path_curve
@@ -34,4 +35,5 @@ __all__ = ["make_mechanism", "make_line_model", "mechanism_of", "mechanism_parts
            "export_parts_list", "upgrade_document", "motions", "motion_of", "find_motion",
            "current_mechanism", "plot_motion", "export_motion_csv", "document_motion_table",
            "make_tool_path_curve", "make_pose_frames", "export_animation", "make_pose",
-           "make_synthesis", "explore_solutions", "mechanism_from_sheet"]
+           "make_synthesis", "explore_solutions", "mechanism_from_sheet", "dynamics_study",
+           "part_masses"]

@@ -1,0 +1,326 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Inverse dynamics of a single-loop rational linkage, exact and in closed form (no FreeCAD).
+
+Parameter.  Every link's pose is a product of the linear factors t - h of the motion
+polynomial's factorizations (RationalMechanism.link_poses).  With the driving angle theta of
+joint 0, t = h0 + omega cot(theta / 2) (t_from_angle); multiplied by sin(theta / 2), which
+leaves the pose unchanged (a pose is homogeneous), a factor becomes
+
+    L(theta) = omega cos(theta / 2) + sin(theta / 2) (h0 - h),       (h0, omega: joint 0's)
+
+finite over the whole turn (theta = 0 is t = inf), with L' = d/dtheta L exact and
+L'' = -L / 4.  A link's pose Q = L_1 ... L_k, its first and second derivatives follow by
+Leibniz's rule, and the rotation R = Rq(a) / |a|^2 and translation d = -2 vec(b a*) / |a|^2
+of Q = a + eps b (DualQuaternion's conventions) with theirs by the quotient rule: exact
+values, no finite differences.
+
+Bodies.  A RigidBody (a link with the parts it carries) has its mass m (g), centre of mass
+c0 (mm) and inertia I (g mm^2, about the centre) in the document's axes at the home pose
+(driving angle 0, where every link pose is the identity).  At theta it is moved by the
+link's pose: x -> R x + d.  With J = tr(I)/2 1 - I (the second moment about the centre):
+
+    kinetic energy   T = M(theta) theta_dot^2 / 2,
+    M(theta)         = sum m |c'|^2 + tr(R' J R'^T)          (c = R c0 + d, ' = d/dtheta)
+    M'(theta) / 2    = sum m c' . c'' + tr(R'' J R'^T)
+    potential V      = -sum m g . c,   V' = -sum m g . c'    (g: gravity, mm/s^2)
+
+and the torque at the driving joint (Lagrange, one degree of freedom):
+
+    tau = M theta_ddot + M' theta_dot^2 / 2 + V'.
+
+Units: g mm^2 / s^2 internally; torques in N mm (1 g mm^2 / s^2 = 1e-6 N mm), power in W,
+energies in J.
+
+Dead points.  Joint j's rate per unit of the driving rate is, in closed form,
+
+    phi_j'(theta) = s_j omega_j omega_0 / D_j,
+    D_j = omega_j^2 sin^2(theta/2) + ((h0_0 - h0_j) sin(theta/2) + omega_0 cos(theta/2))^2,
+
+(s_j = +-1, motion_study's convention).  D_j > 0 for every theta (at sin = 0 the second
+square is omega_0^2 > 0), so no rate ratio between two joints is ever zero or infinite: for
+every choice of driving joint, none of these loops has a dead point over the whole turn.
+This is a proof for all angles, not a sample.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dual_quaternion import dual_quaternion_multiply
+from .limits import real_number
+from .mechanism import RationalMechanism
+from .motion_study import _loop_factors
+
+__all__ = ["RigidBody", "InverseDynamics", "inverse_dynamics", "link_motion",
+           "joint_rate_ratios", "GRAVITY_MM_S2", "MAX_SPEED_RPM"]
+
+#: Standard gravity (mm/s^2).
+GRAVITY_MM_S2 = 9806.65
+#: Fastest driving speed accepted (rpm): far above any printed linkage's.
+MAX_SPEED_RPM = 1.0e4
+_G_MM2_S2_TO_N_MM = 1.0e-6
+_G_MM2_S2_TO_J = 1.0e-9
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """Mass properties of one moving body at the home pose, document axes: mass_g (g),
+    centre_mm (3,) (mm), inertia_gmm2 (3, 3) (g mm^2, about the centre).  link: the link
+    (0..N-1, loop order) that carries it."""
+    link: int
+    mass_g: float
+    centre_mm: tuple
+    inertia_gmm2: tuple
+
+    def second_moment(self):
+        """J = tr(I)/2 1 - I, the integral of rho x x^T about the centre (g mm^2)."""
+        inertia = np.asarray(self.inertia_gmm2, dtype=float)
+        return 0.5 * np.trace(inertia) * np.eye(3) - inertia
+
+
+def _check_body(body, links):
+    if not isinstance(body, RigidBody):
+        raise ValueError(f"a body must be a kinematics.dynamics.RigidBody, got "
+                         f"{type(body).__name__}")
+    if not (isinstance(body.link, (int, np.integer)) and 0 <= body.link < links):
+        raise ValueError(f"a body's link must be 0..{links - 1}, got {body.link!r}")
+    real_number(body.mass_g, "a body's mass (g)", 0.0, 1e9)
+    centre = np.asarray(body.centre_mm, dtype=float)
+    inertia = np.asarray(body.inertia_gmm2, dtype=float)
+    if centre.shape != (3,) or not np.all(np.isfinite(centre)):
+        raise ValueError(f"a body's centre must be three finite numbers (mm), got "
+                         f"{body.centre_mm!r:.60}")
+    if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)) or \
+            not np.allclose(inertia, inertia.T, rtol=1e-9, atol=1e-9 * (1 + np.abs(inertia).max())):
+        raise ValueError("a body's inertia must be a finite symmetric 3 x 3 matrix (g mm^2)")
+    eigen = np.linalg.eigvalsh(inertia)
+    tol = 1e-9 * max(1.0, eigen.max())
+    if eigen.min() < -tol or any(eigen[i] + eigen[j] < eigen[k] - tol
+                                 for i, j, k in ((0, 1, 2), (0, 2, 1), (1, 2, 0))):
+        raise ValueError("a body's inertia is not that of a body: its principal moments "
+                         f"{eigen} break the triangle inequality")
+
+
+def _angles(theta):
+    theta = np.asarray(theta, dtype=float)
+    if theta.ndim != 1 or theta.size == 0 or not np.all(np.isfinite(theta)):
+        raise ValueError("the driving angles must be a non-empty 1-D array of finite radians")
+    return theta
+
+
+def _factor_jets(h, h0, omega, theta):
+    """(L, L', L'') of the factors t - h (rows of h, (n, 8)) as functions of theta
+    (module docstring): three arrays (K, n, 8)."""
+    c, s = np.cos(theta / 2)[:, None, None], np.sin(theta / 2)[:, None, None]
+    shifted = -np.asarray(h, dtype=float)[None]          # h0 e - h
+    shifted = np.broadcast_to(shifted, (len(theta),) + shifted.shape[1:]).copy()
+    shifted[..., 0] += h0
+    unit = np.zeros(8)
+    unit[0] = omega
+    value = c * unit + s * shifted
+    first = -0.5 * s * unit + 0.5 * c * shifted
+    return value, first, -0.25 * value
+
+
+def _product_jets(jets):
+    """Q, Q', Q'' of the products of the factor jets' first k factors, k = 1..n."""
+    value, first, second = jets
+    q, q1, q2 = value[:, 0], first[:, 0], second[:, 0]
+    out = [(q, q1, q2)]
+    for i in range(1, value.shape[1]):
+        l, l1, l2 = value[:, i], first[:, i], second[:, i]
+        q, q1, q2 = (dual_quaternion_multiply(q, l),
+                     dual_quaternion_multiply(q1, l) + dual_quaternion_multiply(q, l1),
+                     dual_quaternion_multiply(q2, l) + 2 * dual_quaternion_multiply(q1, l1)
+                     + dual_quaternion_multiply(q, l2))
+        out.append((q, q1, q2))
+    return out
+
+
+def _rotation_form(a, b):
+    """The symmetric bilinear form whose value at (a, a) is |a|^2 R(a): (..., 3, 3)."""
+    w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
+    rows = [
+        [w1 * w2 + x1 * x2 - y1 * y2 - z1 * z2, (x1 * y2 + y1 * x2) - (w1 * z2 + z1 * w2),
+         (x1 * z2 + z1 * x2) + (w1 * y2 + y1 * w2)],
+        [(x1 * y2 + y1 * x2) + (w1 * z2 + z1 * w2), w1 * w2 - x1 * x2 + y1 * y2 - z1 * z2,
+         (y1 * z2 + z1 * y2) - (w1 * x2 + x1 * w2)],
+        [(x1 * z2 + z1 * x2) - (w1 * y2 + y1 * w2), (y1 * z2 + z1 * y2) + (w1 * x2 + x1 * w2),
+         w1 * w2 - x1 * x2 - y1 * y2 + z1 * z2]]
+    return np.stack([np.stack(r, -1) for r in rows], -2)
+
+
+def _translation_form(b, a):
+    """-2 vec(b a*): the translation's numerator, bilinear in (b, a)."""
+    conj = a * np.array([1.0, -1.0, -1.0, -1.0])
+    w1, x1, y1, z1 = np.moveaxis(b, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(conj, -1, 0)
+    vec = np.stack([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                    w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                    w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], -1)
+    return -2.0 * vec
+
+
+def _pose_jets(q, q1, q2):
+    """(R, R', R'', d, d', d'') of the pose Q = a + eps b with derivatives Q', Q''."""
+    a, a1, a2 = q[..., :4], q1[..., :4], q2[..., :4]
+    b, b1, b2 = q[..., 4:], q1[..., 4:], q2[..., 4:]
+    n = (a * a).sum(-1)
+    n1 = 2 * (a * a1).sum(-1)
+    n2 = 2 * ((a1 * a1).sum(-1) + (a * a2).sum(-1))
+
+    def quotient(f, f1, f2, extra):
+        """F = f / n and its derivatives (extra: the number of trailing axes of f)."""
+        shape = n.shape + (1,) * extra
+        nn, nn1, nn2 = n.reshape(shape), n1.reshape(shape), n2.reshape(shape)
+        g = f / nn
+        g1 = (f1 - g * nn1) / nn
+        g2 = (f2 - 2 * g1 * nn1 - g * nn2) / nn
+        return g, g1, g2
+
+    rot = quotient(_rotation_form(a, a), 2 * _rotation_form(a, a1),
+                   2 * (_rotation_form(a1, a1) + _rotation_form(a, a2)), 2)
+    move = quotient(_translation_form(b, a),
+                    _translation_form(b1, a) + _translation_form(b, a1),
+                    _translation_form(b2, a) + 2 * _translation_form(b1, a1)
+                    + _translation_form(b, a2), 1)
+    return rot + move
+
+
+def link_motion(mechanism, theta, scale=1.0):
+    """Every link's pose and its first two derivatives with respect to the driving angle
+    theta (radians, 1-D array), exact (module docstring): R, R', R'' of shape (N, K, 3, 3)
+    and d, d', d'' of shape (N, K, 3) (mm: mechanism units times `scale`).  Link N-1 is the
+    base (the identity)."""
+    if not isinstance(mechanism, RationalMechanism):
+        raise ValueError("inverse dynamics needs a kinematics.RationalMechanism")
+    theta = _angles(theta)
+    n, links = mechanism._n, mechanism.num_joints
+    h0, omega = mechanism._driver
+    chains = [_product_jets(_factor_jets(mechanism._F, h0, omega, theta)),
+              _product_jets(_factor_jets(mechanism._G, h0, omega, theta))]
+    k = len(theta)
+    out = [np.zeros((links, k, 3, 3)) for _ in range(3)] + \
+        [np.zeros((links, k, 3)) for _ in range(3)]
+    out[0][links - 1] = np.eye(3)
+    for i in range(n):                       # link i = F1 ... F(i+1)
+        for slot, value in zip(out, _pose_jets(*chains[0][i])):
+            slot[i] = value
+    for j in range(1, n):                    # link N-1-j = G1 ... Gj
+        for slot, value in zip(out, _pose_jets(*chains[1][j - 1])):
+            slot[links - 1 - j] = value
+    for slot in out[3:]:
+        slot *= scale
+    return tuple(out)
+
+
+def joint_rate_ratios(mechanism, theta):
+    """phi_j'(theta): every joint's rate per unit of joint 0's, (N, K), and its derivative
+    phi_j'' (N, K), in closed form (module docstring: never zero, never infinite)."""
+    theta = _angles(theta)
+    h, signs = _loop_factors(mechanism)
+    h = np.asarray(h, dtype=float)
+    h0, omega = mechanism._driver
+    c, s = np.cos(theta / 2), np.sin(theta / 2)
+    om = np.linalg.norm(h[:, 1:4], axis=1)[:, None]
+    delta = (h0 - h[:, 0])[:, None]
+    inner = delta * s + omega * c
+    d = om ** 2 * s ** 2 + inner ** 2
+    d1 = om ** 2 * s * c + inner * (delta * c - omega * s)
+    numerator = signs[:, None] * om * omega
+    return numerator / d, -numerator * d1 / d ** 2
+
+
+@dataclass
+class InverseDynamics:
+    """The torque a driving joint needs over one turn (inverse_dynamics).  Arrays over the
+    samples: angles_deg (driving joint 0's angle), driver_deg (the chosen driving joint's),
+    speed_rad_s (the driver's rate), inertia_gmm2 (M, about joint 0), torque_Nmm (at the
+    driving joint), power_W, kinetic_J, potential_J (0 at the home pose); peak and RMS of
+    the torque (N mm) and the peak power (W).  driving_joint: which joint drives."""
+    angles_deg: np.ndarray
+    driver_deg: np.ndarray
+    speed_rad_s: np.ndarray
+    inertia_gmm2: np.ndarray
+    torque_Nmm: np.ndarray
+    power_W: np.ndarray
+    kinetic_J: np.ndarray
+    potential_J: np.ndarray
+    driving_joint: int = 0
+    peak_torque_Nmm: float = field(init=False)
+    rms_torque_Nmm: float = field(init=False)
+    peak_power_W: float = field(init=False)
+
+    def __post_init__(self):
+        self.peak_torque_Nmm = float(np.max(np.abs(self.torque_Nmm)))
+        self.rms_torque_Nmm = float(np.sqrt(np.mean(self.torque_Nmm ** 2)))
+        self.peak_power_W = float(np.max(np.abs(self.power_W)))
+
+
+def _energy_terms(motion, bodies, gravity):
+    """M, M'/2, V (relative to the home pose) and V' over the samples (g mm^2 units)."""
+    r, r1, r2, d, d1, d2 = motion
+    k = r.shape[1]
+    m_total, half_dm = np.zeros(k), np.zeros(k)
+    potential, dpotential = np.zeros(k), np.zeros(k)
+    for body in bodies:
+        i = body.link
+        c0 = np.asarray(body.centre_mm, dtype=float)
+        j = body.second_moment()
+        c = r[i] @ c0 + d[i]
+        c1 = r1[i] @ c0 + d1[i]
+        c2 = r2[i] @ c0 + d2[i]
+        m = float(body.mass_g)
+        m_total += m * (c1 * c1).sum(-1) + np.einsum("kab,bc,kac->k", r1[i], j, r1[i])
+        half_dm += m * (c1 * c2).sum(-1) + np.einsum("kab,bc,kac->k", r2[i], j, r1[i])
+        potential += -m * (c - c0) @ gravity
+        dpotential += -m * c1 @ gravity
+    return m_total, half_dm, potential, dpotential
+
+
+def inverse_dynamics(mechanism, bodies, scale=1.0, speed_rpm=30.0, samples=360,
+                     driving_joint=0, gravity=(0.0, 0.0, -GRAVITY_MM_S2)):
+    """The torque that drives the loop at a constant speed_rpm of `driving_joint` (0..N-1),
+    at `samples` equally spaced angles of joint 0 over one turn: bodies (RigidBody, in mm
+    and g at the home pose; their links' poses scaled by `scale` mm per unit), gravity (3,)
+    mm/s^2 in document axes.  For a driver other than joint 0 the coordinate changes by
+    its rate ratio phi_j' (joint_rate_ratios): M_q = M / phi_j'^2, and the torque is that
+    of the driver's own angle.  Returns an InverseDynamics; ValueError for bad input."""
+    if not isinstance(mechanism, RationalMechanism):
+        raise ValueError("inverse dynamics needs a kinematics.RationalMechanism")
+    links = mechanism.num_joints
+    bodies = list(bodies)
+    if not bodies:
+        raise ValueError("inverse dynamics needs at least one body")
+    for body in bodies:
+        _check_body(body, links)
+    real_number(scale, "the scale (mm per unit)", 0.0, 1e9, low_open=True)
+    speed = real_number(speed_rpm, "the speed (rpm)", -MAX_SPEED_RPM, MAX_SPEED_RPM)
+    if not (isinstance(samples, (int, np.integer)) and 8 <= samples <= 100000):
+        raise ValueError(f"samples must be a whole number 8..100000, got {samples!r}")
+    if not (isinstance(driving_joint, (int, np.integer)) and 0 <= driving_joint < links):
+        raise ValueError(f"the driving joint must be 0..{links - 1}, got {driving_joint!r}")
+    gravity = np.asarray(gravity, dtype=float)
+    if gravity.shape != (3,) or not np.all(np.isfinite(gravity)) or \
+            np.linalg.norm(gravity) > 100 * GRAVITY_MM_S2:
+        raise ValueError("gravity must be three finite numbers (mm/s^2), at most 100 g")
+    theta = np.linspace(0.0, 2 * math.pi, samples, endpoint=False)
+    motion = link_motion(mechanism, theta, scale)
+    m, half_dm, potential, dpotential = _energy_terms(motion, bodies, gravity)
+    rate, rate1 = (x[driving_joint] for x in joint_rate_ratios(mechanism, theta))
+    # the driver's angle q: dtheta/dq = 1 / rate, d2theta/dq2 = -rate1 / rate^3
+    q_dot = speed * 2 * math.pi / 60.0
+    theta_dot = q_dot / rate
+    theta_ddot = -rate1 / rate ** 3 * q_dot ** 2
+    # tau_theta from Lagrange, then the driver's torque by the virtual work tau_q = tau / rate
+    tau_theta = m * theta_ddot + half_dm * theta_dot ** 2 + dpotential
+    torque = tau_theta / rate * _G_MM2_S2_TO_N_MM
+    driver = np.degrees(np.mod(np.asarray(mechanism.joint_angles(
+        mechanism.t_from_angle(theta)))[driving_joint], 2 * math.pi))
+    return InverseDynamics(
+        angles_deg=np.degrees(theta), driver_deg=driver, speed_rad_s=np.full_like(theta, q_dot),
+        inertia_gmm2=m, torque_Nmm=torque, power_W=torque * 1e-3 * q_dot,
+        kinetic_J=0.5 * m * theta_dot ** 2 * _G_MM2_S2_TO_J, potential_J=potential * _G_MM2_S2_TO_J,
+        driving_joint=int(driving_joint))
