@@ -21,7 +21,7 @@ import numpy as np
 import FreeCAD as App
 
 from kinematics.dynamics import (GRAVITY_MM_S2, InverseDynamics, RigidBody,
-                                 inverse_dynamics)
+                                 inverse_dynamics, joint_reactions)
 from kinematics.limits import real_number
 
 from .mechanism_document import current_mechanism, joint_pins, pose_placement
@@ -149,7 +149,9 @@ class DynamicsStudy:
     driving joint, power_W, peak_torque_Nmm (and peak_torque_kgcm, a servo's unit),
     peak_power_W, rms_torque_Nmm, parts (PartMass), driving_joint, speed_rpm, dynamics
     (the kinematics.dynamics.InverseDynamics), dead_points_deg (per joint as the driver:
-    none, kinematics.dynamics proves it) and best_driving_joint (the lowest peak torque)."""
+    none, kinematics.dynamics proves it), best_driving_joint (the lowest peak torque),
+    reactions (the joints' loads with joint 0 driving: kinematics.dynamics.JointReactions,
+    minimum-norm) and pin_safety_factors (per joint, for the Design cell pin_radius)."""
     angles_deg: np.ndarray
     torque_Nmm: np.ndarray
     power_W: np.ndarray
@@ -163,6 +165,14 @@ class DynamicsStudy:
     dead_points_deg: list
     best_driving_joint: int
     peak_torque_by_joint_Nmm: list = field(default_factory=list)
+    reactions: object = None          # kinematics.dynamics.JointReactions (joint 0 driving)
+    pin_safety_factors: list = field(default_factory=list)
+
+    @property
+    def pin_safety_factor(self):
+        """The lowest of the joints' pin safety factors (PLA's shear strength over the
+        largest shear stress in the pin, over the cycle)."""
+        return float(min(self.pin_safety_factors)) if self.pin_safety_factors else math.inf
 
     @property
     def peak_torque_kgcm(self):
@@ -186,12 +196,14 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=0.0, driving_joint=0, density=
     payload = _payload(mechanism, scale, payload_g, payload_offset_mm, payload_inertia_gmm2)
     bodies = link_bodies(masses, len(links), payload)
     peaks = []
-    chosen = None
+    chosen = loads = None
     for joint in range(len(links)):
         result = inverse_dynamics(mechanism, bodies, scale, speed_rpm, samples, joint, gravity)
         peaks.append(result.peak_torque_Nmm)
         if joint == driving_joint:
             chosen = result
+        if joint == 0:
+            loads = joint_reactions(mechanism, bodies, scale, result)
     if chosen is None:
         raise ValueError(f"the driving joint must be 0..{len(links) - 1}, got "
                          f"{driving_joint!r}")
@@ -200,4 +212,6 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=0.0, driving_joint=0, density=
         peak_torque_Nmm=chosen.peak_torque_Nmm, rms_torque_Nmm=chosen.rms_torque_Nmm,
         peak_power_W=chosen.peak_power_W, parts=masses, driving_joint=int(driving_joint),
         speed_rpm=float(speed_rpm), dynamics=chosen, dead_points_deg=[[] for _ in links],
-        best_driving_joint=int(np.argmin(peaks)), peak_torque_by_joint_Nmm=peaks)
+        best_driving_joint=int(np.argmin(peaks)), peak_torque_by_joint_Nmm=peaks,
+        reactions=loads, pin_safety_factors=list(loads.pin_safety_factors(
+            float(links[0].PinRadius.Value))))

@@ -53,10 +53,14 @@ from .mechanism import RationalMechanism
 from .motion_study import _loop_factors
 
 __all__ = ["RigidBody", "InverseDynamics", "inverse_dynamics", "link_motion",
-           "joint_rate_ratios", "GRAVITY_MM_S2", "MAX_SPEED_RPM"]
+           "joint_rate_ratios", "JointReactions", "joint_reactions", "GRAVITY_MM_S2",
+           "MAX_SPEED_RPM", "PLA_SHEAR_STRENGTH_MPA"]
 
 #: Standard gravity (mm/s^2).
 GRAVITY_MM_S2 = 9806.65
+#: Shear strength of printed PLA (MPa), for the pins' safety factors: about 0.6 of its
+#: tensile strength across layers (50 MPa), a conservative figure for FDM parts.
+PLA_SHEAR_STRENGTH_MPA = 30.0
 #: Fastest driving speed accepted (rpm): far above any printed linkage's.
 MAX_SPEED_RPM = 1.0e4
 _G_MM2_S2_TO_N_MM = 1.0e-6
@@ -249,6 +253,9 @@ class InverseDynamics:
     kinetic_J: np.ndarray
     potential_J: np.ndarray
     driving_joint: int = 0
+    theta_dot: np.ndarray = None      # joint 0's rate (rad/s) and acceleration (rad/s^2)
+    theta_ddot: np.ndarray = None
+    gravity_mm_s2: tuple = (0.0, 0.0, 0.0)
     peak_torque_Nmm: float = field(init=False)
     rms_torque_Nmm: float = field(init=False)
     peak_power_W: float = field(init=False)
@@ -323,4 +330,133 @@ def inverse_dynamics(mechanism, bodies, scale=1.0, speed_rpm=30.0, samples=360,
         angles_deg=np.degrees(theta), driver_deg=driver, speed_rad_s=np.full_like(theta, q_dot),
         inertia_gmm2=m, torque_Nmm=torque, power_W=torque * 1e-3 * q_dot,
         kinetic_J=0.5 * m * theta_dot ** 2 * _G_MM2_S2_TO_J, potential_J=potential * _G_MM2_S2_TO_J,
-        driving_joint=int(driving_joint))
+        driving_joint=int(driving_joint), theta_dot=theta_dot, theta_ddot=theta_ddot,
+        gravity_mm_s2=tuple(float(x) for x in gravity))
+
+
+@dataclass
+class JointReactions:
+    """The loads the joints carry over the cycle (joint_reactions): force_N (K, N, 3), the
+    force link j-1 exerts on link j at joint j, and moment_Nmm (K, N, 3), the moment across
+    the axis (the joint carries none about it, but the drive), both in document axes;
+    shear_N (K, N) the force across each pin (the part of the force normal to its axis);
+    residual: the largest unbalanced force (N) of the Newton-Euler equations, which
+    vanishes (to rounding) only because inverse_dynamics' torque is the right one."""
+    force_N: np.ndarray
+    moment_Nmm: np.ndarray
+    shear_N: np.ndarray
+    residual: float
+
+    def pin_safety_factors(self, pin_radius_mm, strength_MPa=PLA_SHEAR_STRENGTH_MPA):
+        """Per joint: the shear strength over the largest shear stress in the pin's cross
+        section over the cycle (a solid round pin of pin_radius_mm: 4/3 the mean stress
+        F / (pi r^2) at its centre); inf for a joint that carries no load."""
+        radius = real_number(pin_radius_mm, "the pin radius (mm)", 0.0, 1e4, low_open=True)
+        stress = 4.0 / 3.0 * self.shear_N.max(axis=0) / (math.pi * radius ** 2)
+        with np.errstate(divide="ignore"):
+            return np.where(stress > 0, strength_MPa / stress, np.inf)
+
+
+def joint_reactions(mechanism, bodies, scale, dynamics):
+    """The joint loads along an inverse_dynamics result (same bodies and scale): the
+    Newton-Euler equations of every moving link (forces and moments about its centre of
+    mass, gravity included, the drive torque on joint 0 about its axis) solved for the
+    joints' forces and their moments across the axes.
+
+    The loop is overconstrained: its N joints carry 5 N unknowns and the 6 (N - 1)
+    equations have rank 6 (N - 1) - 1 (the loop's one motion), so for rigid links the
+    loads are statically indeterminate with 7 - N free parameters (3 for a Bennett, 1 for
+    a 6R).  This returns the minimum-norm solution, forces in N and moments in N mm
+    divided by the linkage's scale (mm per unit, a length of the size of the links): the
+    loads of a loop without prestress, shared evenly in that norm; a printed loop's real
+    share depends on its compliance and its fits.  Driving by another
+    joint than 0 is not handled here (dynamics.driving_joint must be 0)."""
+    if dynamics.driving_joint != 0 or dynamics.theta_dot is None:
+        raise ValueError("joint_reactions needs an inverse_dynamics result driven by joint 0")
+    links = mechanism.num_joints
+    theta = np.radians(dynamics.angles_deg)
+    r, r1, r2, d, d1, d2 = link_motion(mechanism, theta, scale)
+    axes_home = mechanism.joint_axes()
+    k = len(theta)
+    td, tdd = dynamics.theta_dot, dynamics.theta_ddot
+    gravity = np.asarray(dynamics.gravity_mm_s2, dtype=float)
+    length = float(scale)
+    force = np.zeros((k, links, 3))
+    moment = np.zeros((k, links, 3))
+    residual = 0.0
+    per_link = {}
+    for body in bodies:
+        per_link.setdefault(body.link, []).append(body)
+    tau = dynamics.torque_Nmm * 1e-3            # N m
+    for s in range(k):
+        # the joint axes now: joint j moves with link j-1 (base for j = 0)
+        carriers = [links - 1] + list(range(links - 1))
+        points, dirs = [], []
+        for j in range(links):
+            c = carriers[j]
+            u0, m0 = axes_home[j, :3], axes_home[j, 3:]
+            p0 = np.cross(u0, m0) * scale
+            rot = r[c, s]
+            points.append((rot @ p0 + d[c, s]) * 1e-3)          # m
+            dirs.append(rot @ u0)
+        rows, rhs = [], []
+        # unknowns per joint: f (3), mu (2, across the axis)
+        size = 5 * links
+        for link in range(links - 1):
+            mine = per_link.get(link, [])
+            mass_g = sum(b.mass_g for b in mine)
+            mass = mass_g * 1e-3                                     # kg
+            centre0 = (sum(np.array(b.centre_mm) * b.mass_g for b in mine) / mass_g
+                       if mass_g > 0 else np.zeros(3))               # mm
+            inertia0 = np.zeros((3, 3))
+            for b in mine:
+                off = np.array(b.centre_mm) - centre0
+                inertia0 += (np.array(b.inertia_gmm2) + b.mass_g * (off @ off * np.eye(3)
+                                                                    - np.outer(off, off))) * 1e-9
+            rot, rot1, rot2 = r[link, s], r1[link, s], r2[link, s]
+            c = rot @ centre0 + d[link, s]
+            c1 = rot1 @ centre0 + d1[link, s]
+            c2 = rot2 @ centre0 + d2[link, s]
+            accel = (c2 * td[s] ** 2 + c1 * tdd[s]) * 1e-3
+            spin = rot1 @ rot.T
+            spin1 = rot2 @ rot.T + rot1 @ rot1.T
+            w = np.array([spin[2, 1], spin[0, 2], spin[1, 0]])
+            w1 = np.array([spin1[2, 1], spin1[0, 2], spin1[1, 0]])
+            omega, alpha = w * td[s], w1 * td[s] ** 2 + w * tdd[s]
+            inertia = rot @ inertia0 @ rot.T
+            centre = c * 1e-3
+            block_f = np.zeros((3, size))
+            block_m = np.zeros((3, size))
+            drive = np.zeros(3)
+            for j, sign in ((link, 1.0), (link + 1, -1.0)):   # joint link: on it; link+1: from it
+                u = dirs[j]
+                e1 = np.cross(u, [1.0, 0.0, 0.0] if abs(u[0]) < 0.9 else [0.0, 1.0, 0.0])
+                e1 /= np.linalg.norm(e1)
+                e2 = np.cross(u, e1)
+                arm = points[j] - centre
+                cross = np.array([[0, -arm[2], arm[1]], [arm[2], 0, -arm[0]],
+                                  [-arm[1], arm[0], 0]])
+                block_f[:, 5 * j:5 * j + 3] += sign * np.eye(3)
+                block_m[:, 5 * j:5 * j + 3] += sign * cross
+                block_m[:, 5 * j + 3] += sign * e1 * length * 1e-3
+                block_m[:, 5 * j + 4] += sign * e2 * length * 1e-3
+                if j == 0:
+                    drive = tau[s] * u
+            rows += [block_f, block_m]
+            rhs += [mass * accel - mass * gravity * 1e-3,
+                    inertia @ alpha + np.cross(omega, inertia @ omega) - drive]
+        matrix, vector = np.vstack(rows), np.concatenate(rhs)
+        solution, *_ = np.linalg.lstsq(matrix, vector, rcond=1e-10)
+        residual = max(residual, float(np.abs(matrix @ solution - vector).max()))
+        for j in range(links):
+            u = dirs[j]
+            e1 = np.cross(u, [1.0, 0.0, 0.0] if abs(u[0]) < 0.9 else [0.0, 1.0, 0.0])
+            e1 /= np.linalg.norm(e1)
+            e2 = np.cross(u, e1)
+            force[s, j] = solution[5 * j:5 * j + 3]
+            moment[s, j] = (solution[5 * j + 3] * e1 + solution[5 * j + 4] * e2) * length
+    dirs_all = np.stack([[r[([links - 1] + list(range(links - 1)))[j], s] @ axes_home[j, :3]
+                          for j in range(links)] for s in range(k)])
+    along = (force * dirs_all).sum(-1, keepdims=True)
+    shear = np.linalg.norm(force - along * dirs_all, axis=-1)
+    return JointReactions(force, moment, shear, residual)

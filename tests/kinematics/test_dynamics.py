@@ -144,3 +144,38 @@ def test_bad_input_is_a_clear_error(bennett, change, words):
     with pytest.raises(ValueError) as info:
         inverse_dynamics(bennett, **args)
     assert words in str(info.value)
+
+
+def test_joint_reactions_balance_only_with_the_right_torque(bennett, float_6r):
+    """The Newton-Euler equations of every link (an independent computation) balance with
+    inverse_dynamics' torque to rounding, and not with a torque 1 % off."""
+    import dataclasses
+    from kinematics.dynamics import joint_reactions
+    for mechanism, scale in ((bennett, 50.0), (float_6r, 30.0)):
+        bodies = _random_bodies(mechanism, seed=2)
+        result = inverse_dynamics(mechanism, bodies, scale=scale, speed_rpm=20.0, samples=36,
+                                  gravity=(0.0, 0.0, -GRAVITY_MM_S2))
+        loads = joint_reactions(mechanism, bodies, scale, result)
+        peak = np.abs(loads.force_N).max()
+        assert loads.residual <= 1e-9 * max(peak, 1.0)
+        assert loads.force_N.shape == (36, mechanism.num_joints, 3)
+        wrong = dataclasses.replace(result, torque_Nmm=result.torque_Nmm * 1.01)
+        assert joint_reactions(mechanism, bodies, scale, wrong).residual > 1e3 * loads.residual
+        assert np.all(loads.shear_N <= np.linalg.norm(loads.force_N, axis=-1) + 1e-12)
+        factors = loads.pin_safety_factors(3.0)
+        stress = 4 / 3 * loads.shear_N.max(axis=0) / (math.pi * 9.0)
+        assert np.allclose(factors, 30.0 / stress)
+
+
+def test_a_static_load_hangs_on_the_joints(bennett):
+    """At rest, the joints hold a mass's weight: the force the base exerts through joints 0
+    and N-1 on the loop is the weight, upwards."""
+    from kinematics.dynamics import joint_reactions
+    zero = ((0.0,) * 3,) * 3
+    bodies = [RigidBody(1, 40.0, (10.0, 20.0, 5.0), zero)]
+    result = inverse_dynamics(bennett, bodies, scale=50.0, speed_rpm=0.0, samples=12,
+                              gravity=(0.0, 0.0, -GRAVITY_MM_S2))
+    loads = joint_reactions(bennett, bodies, 50.0, result)
+    n = bennett.num_joints
+    from_base = loads.force_N[:, 0] - loads.force_N[:, n - 1]     # on link 0, and on link N-2
+    assert np.allclose(from_base, [0.0, 0.0, 40e-3 * 9.80665], atol=1e-9)
