@@ -151,7 +151,8 @@ class DynamicsStudy:
     (the kinematics.dynamics.InverseDynamics), dead_points_deg (per joint as the driver:
     none, kinematics.dynamics proves it), best_driving_joint (the lowest peak torque),
     reactions (the joints' loads with joint 0 driving: kinematics.dynamics.JointReactions,
-    minimum-norm) and pin_safety_factors (per joint, for the Design cell pin_radius)."""
+    minimum-norm) and pin_safety_factors (per joint, for the Design cell pin_radius);
+    csv(path) and plot(path) write it."""
     angles_deg: np.ndarray
     torque_Nmm: np.ndarray
     power_W: np.ndarray
@@ -167,6 +168,18 @@ class DynamicsStudy:
     peak_torque_by_joint_Nmm: list = field(default_factory=list)
     reactions: object = None          # kinematics.dynamics.JointReactions (joint 0 driving)
     pin_safety_factors: list = field(default_factory=list)
+
+    def csv(self, path):
+        """Write the study as a CSV file (kinematics.dynamics_plot.write_dynamics_csv):
+        atomically; returns the path."""
+        from kinematics.dynamics_plot import write_dynamics_csv
+        return write_dynamics_csv(self.dynamics, path, self.reactions)
+
+    def plot(self, path):
+        """Plot torque, power and the joints' loads (PNG or SVG by the extension),
+        atomically; returns the path."""
+        from kinematics.dynamics_plot import plot_dynamics
+        return plot_dynamics(self.dynamics, path, self.reactions)
 
     @property
     def pin_safety_factor(self):

@@ -164,3 +164,43 @@ def test_torque_is_the_power_balance_of_the_placed_solids(prototype, gravity, pa
         motion.Angle = 40.0
         doc.recompute()
     assert max(errors) <= 0.005 * study.peak_torque_Nmm, (max(errors), study.peak_torque_Nmm)
+
+
+def test_study_reports_and_writes_csv_and_plot(prototype, tmp_path):
+    doc, motion = prototype
+    study = freecad_rl.dynamics_study(doc, speed_rpm=30.0, payload_g=20.0)
+    n = len(motion.LinkNames)
+    assert study.peak_torque_Nmm == pytest.approx(np.abs(study.torque_Nmm).max())
+    assert study.peak_torque_kgcm == pytest.approx(study.peak_torque_Nmm / 98.0665)
+    assert study.best_driving_joint == int(np.argmin(study.peak_torque_by_joint_Nmm))
+    assert len(study.peak_torque_by_joint_Nmm) == n and study.dead_points_deg == [[]] * n
+    assert study.reactions.residual <= 1e-9 * max(np.abs(study.reactions.force_N).max(), 1)
+    assert 0 < study.pin_safety_factor < math.inf
+    path = study.csv(tmp_path / "dynamics.csv")
+    with open(path, encoding="utf-8") as fh:
+        lines = fh.read().splitlines()
+    assert lines[0] == "# rational-linkages dynamics study v1"
+    assert lines[1].split(",")[:3] == ["angle_deg", "joint0_deg", "torque_Nmm"]
+    assert len(lines) == 2 + len(study.angles_deg)
+    torque = np.array([float(line.split(",")[2]) for line in lines[2:]])
+    assert np.allclose(torque, study.torque_Nmm, rtol=1e-11)
+    picture = study.plot(tmp_path / "dynamics.png")
+    with open(picture, "rb") as fh:
+        assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
+    assert float(motion.Angle) == 40.0
+
+
+@pytest.mark.parametrize("change, words", [
+    (dict(speed_rpm=float("nan")), "speed"),
+    (dict(payload_g=-1.0), "payload"),
+    (dict(density=0.0), "density"),
+    (dict(density=1e6), "density"),
+    (dict(driving_joint=99), "driving joint"),
+])
+def test_bad_input_leaves_the_document(prototype, change, words):
+    doc, motion = prototype
+    before = (float(motion.Angle), doc.UndoCount, [o.Name for o in doc.Objects])
+    with pytest.raises(ValueError) as info:
+        freecad_rl.dynamics_study(doc, **change)
+    assert words in str(info.value)
+    assert (float(motion.Angle), doc.UndoCount, [o.Name for o in doc.Objects]) == before
