@@ -33,6 +33,6 @@ test-freecad1:
 	@tools/test-freecad1.sh $(PARALLEL) --durations=25 tests/freecad tests/gui
 
 benchmark: setup
-	@for b in core interpolation collision frames clearance animation explorer export demo; do \
+	@for b in core interpolation collision frames clearance animation explorer export dynamics demo; do \
 	    echo "=== benchmarks/bench_$$b.py ==="; \
 	    tools/run.sh $(PYTHON) benchmarks/bench_$$b.py || exit $$?; done
