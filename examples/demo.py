@@ -13,7 +13,8 @@
    one STL and one STEP per printed part in print orientation, the plates (3MF), the parts
    list, the design table as CSV, the assembly order, PNG renders at three angles and an
    exploded view, the motion study (plot and CSV of every joint angle, the tool speed and
-   the clearance over the cycle), the tool path as a BSpline with tool frames, and an
+   the clearance over the cycle), the dynamics study (torque, power and joint loads at
+   30 rpm under gravity: plot and CSV), the tool path as a BSpline with tool frames, and an
    animated GIF of one cycle;
 5. the four poses of Eq. 4 as Pose objects driving the 6R (Synthesis feature): a pose moved,
    the mechanism following, and the solution explorer's table and plot of both families.
@@ -212,7 +213,7 @@ def summary(total):
     for name in ("bennett", "six_r"):
         print(f"  {name}: {name}.FCStd, {name}/ (STL, STEP, 3MF plates, parts.txt, "
               f"design.csv, assembly.txt), {name}_design.csv, {name}_*.png, {name}.gif, "
-              f"{name}_motion.csv")
+              f"{name}_motion.csv, {name}_dynamics.png/.csv")
     print("  six_r_synthesis: six_r_synthesis.FCStd, six_r_synthesis_explorer.csv/.png; "
           "freecad_demo.txt: the FreeCAD stage's report")
 

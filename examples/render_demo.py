@@ -140,6 +140,16 @@ def run_job(job, out, lines):
     say(lines, f"  motion study ({time.perf_counter() - start:.1f} s): joint angles, tool "
                "speed and clearance over the cycle: "
                + ", ".join(os.path.basename(p) for p in studies))
+    start = time.perf_counter()
+    study = freecad_rl.dynamics_study(doc, speed_rpm=30.0)
+    files = [study.plot(os.path.join(out, f"{name}_dynamics.png")),
+             study.csv(os.path.join(out, f"{name}_dynamics.csv"))]
+    say(lines, f"  dynamics ({time.perf_counter() - start:.1f} s), joint 0 at 30 rpm, "
+               f"gravity -z: peak torque {study.peak_torque_Nmm:.3g} N mm "
+               f"({study.peak_torque_kgcm:.3g} kg cm), peak power {study.peak_power_W:.3g} W, "
+               f"lowest pin safety factor {study.pin_safety_factor:.3g}, best driving joint "
+               f"{study.best_driving_joint} ({min(study.peak_torque_by_joint_Nmm):.3g} N mm): "
+               + ", ".join(os.path.basename(p) for p in files))
     curve = freecad_rl.make_tool_path_curve(doc)
     frames = freecad_rl.make_pose_frames(doc, 12)
     say(lines, f"  tool path as a BSpline (degree {curve.Shape.Edges[0].Curve.Degree}) and "
