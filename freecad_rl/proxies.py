@@ -98,8 +98,9 @@ class FeatureProxy:
         file holds that solid, so moving a part after the document is opened again does not
         rebuild it (a rebuild of every part would take seconds)."""
         state = {"Type": self.TYPE}
-        if getattr(self, "_built_key", None) is not None:
-            state["BuiltKey"] = list(self._built_key)
+        key = getattr(self, "_built_key", None)
+        if isinstance(key, tuple) and all(isinstance(v, (int, float, str)) for v in key):
+            state["BuiltKey"] = list(key)
         return state
 
     def __setstate__(self, state):

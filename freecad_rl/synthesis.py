@@ -129,14 +129,14 @@ class PoseFeature(FeatureProxy):
         """The frame's shape; only a FrameSize change rebuilds it (the attacher has placed
         the object already)."""
         size = float(obj.FrameSize.Value)
-        if size == getattr(self, "_built_key", None) and not obj.Shape.isNull():
+        if (size,) == getattr(self, "_built_key", None) and not obj.Shape.isNull():
             return
         if not size > 0:
             raise DesignError(f"{obj.Label}: FrameSize must be positive")
         placement = obj.Placement
         obj.Shape = tool_frame_shape(size)
         obj.Placement = placement
-        self._built_key = size
+        self._built_key = (size,)
 
 
 def poses_group(doc, create=False):

@@ -5,6 +5,7 @@ passes through the new poses and whose links close the loop; bad poses put only 
 Synthesis in error; the document saves, reopens and still follows; 3 poses give a Bennett;
 the collision-free search re-runs on recompute; the explorer macro works on Pose objects."""
 
+import json
 import math
 
 import numpy as np
@@ -221,6 +222,10 @@ def test_a_pose_that_would_break_a_link_leaves_the_mechanism(eq4):
 def test_save_reopen_move_recompute(tmp_path):
     doc = App.newDocument("RLSynthesisSaved")
     syn.make_synthesis(_placements(EQ4), doc=doc, unit=SCALE)
+    proxies = [o for o in doc.Objects if hasattr(getattr(o, "Proxy", None), "dumps")]
+    assert any(syn.proxy_type(o) == syn.POSE_TYPE for o in proxies)
+    for o in proxies:       # what FreeCAD writes into the file: JSON-safe, never an error
+        json.dumps(o.Proxy.dumps())
     path = str(tmp_path / "synthesis.FCStd")
     doc.saveAs(path)
     App.closeDocument(doc.Name)
