@@ -209,6 +209,21 @@ class CollisionCheckCommand(_MechanismPanelCommand):
                            "links involved"}
 
 
+class DynamicsStudyCommand(_MechanismPanelCommand):
+    """The Dynamics study panel; macros call freecad_rl.dynamics_study."""
+
+    PANEL = task_panels.DynamicsPanel
+    NAME = "Dynamics study"
+
+    def GetResources(self):
+        return {"Pixmap": resources.icon_path("DynamicsStudy.svg"),
+                "MenuText": "&Dynamics study...",
+                "ToolTip": "The torque a motor needs to drive the prototype at a constant "
+                           "speed (N\N{MIDDLE DOT}mm and kg\N{MIDDLE DOT}cm), its power, "
+                           "the pins' loads and safety factors, the best joint to drive, "
+                           "and the Exudyn forward check; plot and CSV"}
+
+
 class MakeCollisionFreeCommand(_MechanismPanelCommand):
     PANEL = task_panels.CollisionFreePanel
     NAME = "Make collision-free"
@@ -568,6 +583,7 @@ COMMANDS = {
     "RL_CollisionCheck": CollisionCheckCommand(),
     "RL_MakeCollisionFree": MakeCollisionFreeCommand(),
     "RL_EditPhysicalModel": EditPhysicalModelCommand(),
+    "RL_DynamicsStudy": DynamicsStudyCommand(),
     "RL_Export": ExportCommand(),
     "RL_ExportAnimation": ExportAnimationCommand(),
     "RL_ToolPathCurve": ToolPathCurveCommand(),
@@ -579,7 +595,8 @@ COMMANDS = {
 TOOLBAR_COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "Separator",
                     "RL_NewFromPolynomial", "RL_NewFromPoses", "Separator",
                     "RL_Animate", "RL_ExportAnimation", "RL_CollisionCheck",
-                    "RL_MakeCollisionFree", "RL_EditPhysicalModel", "RL_Export", "Separator",
+                    "RL_MakeCollisionFree", "RL_EditPhysicalModel", "RL_DynamicsStudy",
+                    "RL_Export", "Separator",
                     "RL_ToolPathCurve", "RL_PoseFrames", "Separator",
                     "RL_AddPose", "RL_Synthesis", "RL_SolutionExplorer"]
 MENU_COMMANDS = TOOLBAR_COMMANDS

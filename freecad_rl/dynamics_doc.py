@@ -21,12 +21,15 @@ import numpy as np
 import FreeCAD as App
 
 from kinematics.dynamics import (GRAVITY_MM_S2, InverseDynamics, RigidBody,
-                                 inverse_dynamics, joint_reactions)
+                                 inverse_dynamics, joint_reactions, loop_singularities,
+                                 transmission)
 from kinematics.limits import real_number
 
-from .mechanism_document import current_mechanism, joint_pins, pose_placement
+from .mechanism_document import (current_mechanism, joint_pins, mechanism_parts,
+                                 pose_placement)
 
 __all__ = ["PartMass", "part_masses", "link_bodies", "dynamics_study", "DynamicsStudy",
+           "design_density",
            "PLA_DENSITY_G_CM3"]
 
 #: PLA's density (g/cm^3): the default without a `density` cell.
@@ -63,6 +66,17 @@ def _density(sheet, density):
     fill = real_number(_cell(sheet, "infill", 1.0), "the infill (a share 0..1 of the volume)",
                        0.0, 1.0, low_open=True)
     return density * fill * 1e-3
+
+
+def design_density(doc, motion=None):
+    """The density (g/cm^3) of the mechanism's Design cell `density`, PLA's without the
+    cell or for a cell that is not a usable density."""
+    sheet = mechanism_parts(doc, motion)[2]
+    try:
+        value = float(_cell(sheet, "density", PLA_DENSITY_G_CM3))
+    except (TypeError, ValueError):
+        return PLA_DENSITY_G_CM3
+    return value if 0 < value <= _MAX_DENSITY else PLA_DENSITY_G_CM3
 
 
 def _solid_mass_properties(shape):
@@ -152,6 +166,11 @@ class DynamicsStudy:
     none, kinematics.dynamics proves it), best_driving_joint (the lowest peak torque),
     reactions (the joints' loads with joint 0 driving: kinematics.dynamics.JointReactions,
     minimum-norm) and pin_safety_factors (per joint, for the Design cell pin_radius);
+    transmission_by_joint (per joint as the driver: its worst transmission over the turn,
+    kinematics.dynamics.transmission), singularities (kinematics.dynamics.
+    LoopSingularities: the loop's singular configurations, certified where it can be),
+    bodies (the RigidBody list of the links and payload) and simulation (the Exudyn check,
+    kinematics.exudyn_model.ExudynSimulation, when asked for: max_angle_error_deg);
     csv(path) and plot(path) write it."""
     angles_deg: np.ndarray
     torque_Nmm: np.ndarray
@@ -168,6 +187,10 @@ class DynamicsStudy:
     peak_torque_by_joint_Nmm: list = field(default_factory=list)
     reactions: object = None          # kinematics.dynamics.JointReactions (joint 0 driving)
     pin_safety_factors: list = field(default_factory=list)
+    transmission_by_joint: list = field(default_factory=list)
+    singularities: object = None
+    bodies: list = field(default_factory=list)
+    simulation: object = None
 
     def csv(self, path):
         """Write the study as a CSV file (kinematics.dynamics_plot.write_dynamics_csv):
@@ -195,13 +218,17 @@ class DynamicsStudy:
 
 def dynamics_study(doc, speed_rpm=30.0, payload_g=0.0, driving_joint=0, density=None,
                    gravity=(0.0, 0.0, -GRAVITY_MM_S2), payload_offset_mm=(0.0, 0.0, 0.0),
-                   payload_inertia_gmm2=None, samples=360, motion=None):
+                   payload_inertia_gmm2=None, samples=360, motion=None, simulate=False):
     """The torque that drives the document's mechanism at a constant speed_rpm of
     `driving_joint`, with a payload_g (g) at the tool frame (+ payload_offset_mm), gravity
     (mm/s^2, document axes; (0, 0, 0) for none) and the parts' densities (module
     docstring), at `samples` angles of joint 0; also every joint's peak torque as the
-    driver and the best one.  The document does not change.  Returns a DynamicsStudy;
-    ValueError for bad input or a mechanism that is out of date."""
+    driver and the best one (the lowest peak torque among the joints with the best worst
+    transmission, within 10 %), the transmission and the loop's singular configurations.
+    simulate: also run the Exudyn forward check (kinematics.exudyn_model.simulate_drive;
+    RuntimeError naming the package if Exudyn is missing).  The document does not change.
+    Returns a DynamicsStudy; ValueError for bad input or a mechanism that is out of
+    date."""
     motion, links, _ = current_mechanism(doc, motion)
     mechanism = motion.Proxy.mechanism(motion)
     scale = float(motion.Scale)
@@ -220,11 +247,21 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=0.0, driving_joint=0, density=
     if chosen is None:
         raise ValueError(f"the driving joint must be 0..{len(links) - 1}, got "
                          f"{driving_joint!r}")
+    theta = np.radians(chosen.angles_deg)
+    worst = [float(transmission(mechanism, theta, j).min()) for j in range(len(links))]
+    good = [j for j in range(len(links)) if worst[j] >= 0.9 * max(worst)]
+    best = min(good, key=lambda j: peaks[j])
+    simulation = None
+    if simulate:
+        from kinematics.exudyn_model import simulate_drive
+        simulation = simulate_drive(mechanism, bodies, scale, speed_rpm, driving_joint,
+                                    gravity=gravity)
     return DynamicsStudy(
         angles_deg=chosen.angles_deg, torque_Nmm=chosen.torque_Nmm, power_W=chosen.power_W,
         peak_torque_Nmm=chosen.peak_torque_Nmm, rms_torque_Nmm=chosen.rms_torque_Nmm,
         peak_power_W=chosen.peak_power_W, parts=masses, driving_joint=int(driving_joint),
         speed_rpm=float(speed_rpm), dynamics=chosen, dead_points_deg=[[] for _ in links],
-        best_driving_joint=int(np.argmin(peaks)), peak_torque_by_joint_Nmm=peaks,
+        best_driving_joint=int(best), peak_torque_by_joint_Nmm=peaks,
         reactions=loads, pin_safety_factors=list(loads.pin_safety_factors(
-            float(links[0].PinRadius.Value))))
+            float(links[0].PinRadius.Value))), transmission_by_joint=worst,
+        singularities=loop_singularities(mechanism), bodies=bodies, simulation=simulation)

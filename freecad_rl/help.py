@@ -14,8 +14,8 @@ HELP_PAGE = os.path.join(os.path.dirname(resources.RESOURCE_DIR), "docs", "help"
 #: The anchors of the page: one per command of the pipeline, the sheet, the conventions and
 #: the preferences.
 SECTIONS = ("polynomial", "poses", "animate", "collision", "collision-free", "physical-model",
-            "export", "export-animation", "tool-path", "motion-study", "pose", "synthesis",
-            "solution-explorer", "sheet", "conventions", "preferences")
+            "dynamics", "export", "export-animation", "tool-path", "motion-study", "pose",
+            "synthesis", "solution-explorer", "sheet", "conventions", "preferences")
 COMMAND = "RL_Help"
 
 __all__ = ["open_help", "help_url", "open_url", "register", "HELP_PAGE", "SECTIONS",

@@ -40,6 +40,31 @@ Dead points.  Joint j's rate per unit of the driving rate is, in closed form,
 square is omega_0^2 > 0), so no rate ratio between two joints is ever zero or infinite: for
 every choice of driving joint, none of these loops has a dead point over the whole turn.
 This is a proof for all angles, not a sample.
+
+Transmission.  With joint j driving, transmission_j(theta) = |phi_j'| / max_k |phi_k'| in
+(0, 1] is the driver's rate relative to the fastest joint of the loop: 1 where the driver
+is the fastest, small where some joint turns many times faster than the driver (there the
+torque needed to hold a load on that joint is amplified by 1 / transmission), 0 at a dead
+point, which by the above never occurs.
+
+Singular configurations.  The joints' screws (Pluecker lines) S_j(theta) span the loop's
+twists; the loop's one motion is the null vector phi' of [S_0 ... S_N-1], so their rank
+is at most N - 1, and the loop is singular (it can bifurcate, or it loses a direction of
+rigidity) where the rank drops below N - 1.  Joint j's line moves with a link whose pose
+is a product of k_j factors L (k_j: 0 for the base's joint 0 up to n), so w_j S_j, with
+w_j = prod |primal(L)|^2 over those factors (> 0), is a trigonometric polynomial in theta
+of degree k_j.  P(theta), the sum of the squares of all (N-1) x (N-1) minors of the
+weighted screw matrix (by Cauchy-Binet the elementary symmetric polynomial e_(N-1) of its
+squared singular values), is then a trigonometric polynomial of degree
+D <= 2 (sum of the N - 1 largest k_j), and P = 0 exactly where the rank drops.  Bernstein's
+inequality |P'| <= D max|P| bounds P between K equally spaced samples (spacing h):
+max|P| <= max P_i / (1 - D h / 2) and P(theta) >= min P_i - (D h / 2) max|P|.  When that
+bound is positive the loop has no singular configuration anywhere on the turn: a proof,
+not a sample (loop_singularities).  When it is not (P's range can exceed what double
+precision resolves: the weights differ by orders of magnitude near a configuration that is
+close to singular), loop_singularities reports, over its samples, the smallest ratio
+sigma_(N-1) / sigma_1 of the unit screws' singular values and where it occurs, and the
+angles where that ratio is at rounding level (a numerical rank drop).
 """
 
 import math
@@ -53,7 +78,8 @@ from .mechanism import RationalMechanism
 from .motion_study import _loop_factors
 
 __all__ = ["RigidBody", "InverseDynamics", "inverse_dynamics", "link_motion",
-           "joint_rate_ratios", "JointReactions", "joint_reactions", "GRAVITY_MM_S2",
+           "joint_rate_ratios", "transmission", "LoopSingularities", "loop_singularities",
+           "JointReactions", "joint_reactions", "GRAVITY_MM_S2",
            "MAX_SPEED_RPM", "PLA_SHEAR_STRENGTH_MPA"]
 
 #: Standard gravity (mm/s^2).
@@ -235,6 +261,105 @@ def joint_rate_ratios(mechanism, theta):
     d1 = om ** 2 * s * c + inner * (delta * c - omega * s)
     numerator = signs[:, None] * om * omega
     return numerator / d, -numerator * d1 / d ** 2
+
+
+def transmission(mechanism, theta, driving_joint=0):
+    """transmission_j(theta) = |phi_j'| / max_k |phi_k'| (module docstring) for driving
+    joint j at the angles theta of joint 0 (radians): an array in (0, 1]."""
+    links = mechanism.num_joints
+    if not (isinstance(driving_joint, (int, np.integer)) and 0 <= driving_joint < links):
+        raise ValueError(f"the driving joint must be 0..{links - 1}, got {driving_joint!r}")
+    rates = np.abs(joint_rate_ratios(mechanism, theta)[0])
+    return rates[driving_joint] / rates.max(axis=0)
+
+
+@dataclass(frozen=True)
+class LoopSingularities:
+    """The loop's singular configurations (loop_singularities): rank, the joint screws'
+    rank at a regular configuration (N - 1 for a loop with one motion); degree, the bound D
+    of the certificate's polynomial; samples; certified, True when the certificate proves
+    that the rank never drops (lower_bound, the proved lower bound of P / max P, is then
+    positive); closest_deg and closest_ratio, the sampled angle of joint 0 (degrees) where
+    the unit screws' sigma_(N-1) / sigma_1 is smallest, and that ratio (1e-3: near a
+    singularity, rounding level: singular); singular_deg, the sampled angles where that
+    ratio is at rounding level (below 1e-10)."""
+    rank: int
+    degree: int
+    samples: int
+    lower_bound: float
+    certified: bool
+    closest_deg: float
+    closest_ratio: float
+    singular_deg: tuple
+
+
+def _carrier_factors(mechanism):
+    """For each joint, the factors (rows of F or G) of the link pose that carries its line
+    (mechanism.joint_axes' carriers: joint 0 the base, joint j < n link j-1, joint j >= n
+    link j)."""
+    n, links = mechanism._n, mechanism.num_joints
+    out = [mechanism._F[:0]]
+    out += [mechanism._F[:j] for j in range(1, n)]
+    out += [mechanism._G[:links - 1 - j] for j in range(n, links)]
+    return out
+
+
+def _weighted_screws(mechanism, theta):
+    """w_j S_j (module docstring), shape (K, 6, N): trigonometric polynomials in theta."""
+    h0, omega = mechanism._driver
+    c, s = np.cos(theta / 2), np.sin(theta / 2)
+    lines = np.asarray(mechanism.joint_axes(mechanism.t_from_angle(theta)), dtype=float)
+    weights = []
+    for factors in _carrier_factors(mechanism):
+        w = np.ones_like(theta)
+        for h in np.asarray(factors, dtype=float):
+            w = w * ((omega * c + s * (h0 - h[0])) ** 2 + s ** 2 * (h[1:4] @ h[1:4]))
+        weights.append(w)
+    return np.transpose(lines * np.stack(weights, -1)[..., None], (0, 2, 1))
+
+
+def _elementary_symmetric(values, r):
+    """e_r of the last axis' values (K, N) by the recurrence over the values."""
+    e = [np.ones(values.shape[0])] + [np.zeros(values.shape[0]) for _ in range(r)]
+    for i in range(values.shape[1]):
+        for k in range(r, 0, -1):
+            e[k] = e[k] + values[:, i] * e[k - 1]
+    return e[r]
+
+
+def loop_singularities(mechanism, samples=None):
+    """The loop's singular configurations over the whole turn (module docstring): a
+    LoopSingularities.  samples (None: enough for the certificate, doubled up to 2**15
+    until it holds)."""
+    if not isinstance(mechanism, RationalMechanism):
+        raise ValueError("the singularity analysis needs a kinematics.RationalMechanism")
+    links = mechanism.num_joints
+    rank = links - 1
+    sizes = sorted((len(f) for f in _carrier_factors(mechanism)), reverse=True)
+    degree = 2 * sum(sizes[:rank])
+    count = samples if samples is not None else max(256, 64 * degree)
+    if not (isinstance(count, (int, np.integer)) and 16 <= count <= 2 ** 20):
+        raise ValueError(f"samples must be a whole number 16..2**20, got {samples!r}")
+    while True:
+        theta = np.linspace(0.0, 2 * math.pi, count, endpoint=False)
+        weighted = _weighted_screws(mechanism, theta)
+        sigma = np.linalg.svd(weighted, compute_uv=False)
+        p = _elementary_symmetric(sigma ** 2, rank)
+        top = float(p.max())
+        slack = degree * math.pi / count                  # D h / 2
+        bound = (float(p.min()) - slack * top / (1.0 - slack)) / top - 1e-9 \
+            if slack < 1 else -math.inf
+        if bound > 0 or samples is not None or count >= 2 ** 15:
+            break
+        count *= 2
+    unit = weighted / np.linalg.norm(weighted, axis=1, keepdims=True)
+    ratio = np.linalg.svd(unit, compute_uv=False)
+    ratio = ratio[:, rank - 1] / ratio[:, 0]
+    closest = int(np.argmin(ratio))
+    low = (ratio < 1e-10) & (ratio <= np.roll(ratio, 1)) & (ratio <= np.roll(ratio, -1))
+    return LoopSingularities(rank, degree, int(count), float(bound), bool(bound > 0),
+                             float(np.degrees(theta[closest])), float(ratio[closest]),
+                             tuple(float(x) for x in np.degrees(theta[low])))
 
 
 @dataclass

@@ -12,7 +12,7 @@ from .atomic_file import write_atomically
 from .dynamics import InverseDynamics, JointReactions
 from .motion_plot import PANEL_SIZE, DPI, _angle_axis, matplotlib_figure, plot_format
 
-__all__ = ["write_dynamics_csv", "plot_dynamics", "DYNAMICS_CSV_FIRST_LINE"]
+__all__ = ["write_dynamics_csv", "plot_dynamics", "draw_dynamics", "DYNAMICS_CSV_FIRST_LINE"]
 
 #: The first line of a dynamics CSV file (its version).
 DYNAMICS_CSV_FIRST_LINE = "# rational-linkages dynamics study v1"
@@ -51,22 +51,20 @@ def write_dynamics_csv(dynamics, path, reactions=None):
     return path
 
 
-def plot_dynamics(dynamics, path, reactions=None):
-    """Plot torque (N mm), power (W) and, with `reactions`, every joint's force across its
-    pin (N) against the driving angle; PNG or SVG by the extension; atomically.  Returns
-    the path."""
+def draw_dynamics(figure, dynamics, reactions=None):
+    """Draw torque (N mm), power (W) and, with `reactions`, every joint's force across its
+    pin (N) against the driving angle into a matplotlib Figure (cleared first); the loop
+    has no dead point (kinematics.dynamics), so none is marked.  Returns the axes."""
     _check(dynamics, reactions)
-    kind = plot_format(path)
+    figure.clear()
     panels = 3 if reactions is not None else 2
-    figure = matplotlib_figure()
-    figure.set_size_inches(PANEL_SIZE[0], PANEL_SIZE[1] * panels)
     axes = figure.subplots(panels, 1, sharex=True)
     angle = dynamics.angles_deg
     axes[0].plot(angle, dynamics.torque_Nmm, color="#0072bd", linewidth=1.2)
     axes[0].set_ylabel("torque [N mm]", fontsize=8)
     axes[0].set_title(f"joint {dynamics.driving_joint} driving: peak "
                       f"{dynamics.peak_torque_Nmm:.3g} N mm, RMS "
-                      f"{dynamics.rms_torque_Nmm:.3g} N mm", fontsize=9)
+                      f"{dynamics.rms_torque_Nmm:.3g} N mm; no dead point", fontsize=9)
     axes[1].plot(angle, dynamics.power_W, color="#d95319", linewidth=1.2)
     axes[1].set_ylabel("power [W]", fontsize=8)
     if reactions is not None:
@@ -77,6 +75,17 @@ def plot_dynamics(dynamics, path, reactions=None):
     for k, ax in enumerate(axes):
         _angle_axis(ax, label=k == panels - 1)
     figure.tight_layout()
+    return axes
+
+
+def plot_dynamics(dynamics, path, reactions=None):
+    """Plot the study (draw_dynamics) into a PNG or SVG file by the extension;
+    atomically.  Returns the path."""
+    _check(dynamics, reactions)
+    kind = plot_format(path)
+    figure = matplotlib_figure()
+    figure.set_size_inches(PANEL_SIZE[0], PANEL_SIZE[1] * (3 if reactions is not None else 2))
+    draw_dynamics(figure, dynamics, reactions)
 
     def write(tmp):
         figure.savefig(tmp, format=kind, dpi=DPI)

@@ -17,6 +17,7 @@ accept()/reject() and the methods named in each class's docstring do what the bu
 from .animate import AnimatePanel
 from .collision import CollisionPanel
 from .collision_free import CollisionFreePanel
+from .dynamics import DynamicsPanel
 from .export import JOINT_STYLE_TIPS, ExportPanel, default_export_folder
 from .physical_model import PhysicalModelPanel
 from .polynomial import PolynomialPanel
@@ -27,6 +28,6 @@ from .widgets import (ERROR_COLOR, HINT_COLOR, OK_COLOR, WARNING_COLOR, active_p
 
 __all__ = ["show_error", "show_info", "show_panel", "active_panel", "error_text",
            "PolynomialPanel", "PosesPanel", "AnimatePanel", "CollisionPanel",
-           "CollisionFreePanel", "PhysicalModelPanel", "ExportPanel", "PathPreview",
+           "CollisionFreePanel", "DynamicsPanel", "PhysicalModelPanel", "ExportPanel", "PathPreview",
            "SolutionExplorerPanel", "default_export_folder", "JOINT_STYLE_TIPS", "OK_COLOR",
            "ERROR_COLOR", "WARNING_COLOR", "HINT_COLOR"]

@@ -105,15 +105,15 @@ def test_home_inertia_follows_the_parallel_axis_theorem(prototype):
     motion.Angle = 0.0
     doc.recompute()
     try:
-        import Part
-        compound = Part.makeCompound([p.Shape.copy() for p in _parts(doc, motion)])
-        volume = sum(s.Volume for s in compound.Solids)
-        occ_centre = sum(np.array(tuple(s.CenterOfMass)) * s.Volume for s in compound.Solids) / volume
+        # the placed solids themselves (a compound of copies crashed FreeCAD 1.0 here)
+        solids = [s for p in _parts(doc, motion) for s in p.Shape.Solids]
+        volume = sum(s.Volume for s in solids)
+        occ_centre = sum(np.array(tuple(s.CenterOfMass)) * s.Volume for s in solids) / volume
         assert total == pytest.approx(volume * DENSITY, rel=1e-12)
         assert np.allclose(centre, occ_centre, atol=1e-6)
         # about the centre, by OCC's own inertia of each solid shifted there
         occ = np.zeros((3, 3))
-        for s in compound.Solids:
+        for s in solids:
             matrix = s.MatrixOfInertia
             own = np.array([[matrix.A[4 * r + c] for c in range(3)] for r in range(3)])
             r = np.array(tuple(s.CenterOfMass)) - occ_centre

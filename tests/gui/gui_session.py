@@ -1316,9 +1316,48 @@ def final_states(checks):
     checks["document_errors"] = [o.Label for o in state["doc"].Objects if not o.isValid()]
 
 
+def dynamics_panel(checks):
+    """Issue 23: the Dynamics study panel on the session's Bennett: the study computed on
+    opening, the headline numbers and the plot, the CSV and the plot written, the Exudyn
+    check, a second driving joint, and the document unchanged."""
+    commands = state["commands"]
+    doc = state["doc"]
+    before = snapshot(doc)
+    undo = doc.UndoCount
+    panel = commands.COMMANDS["RL_DynamicsStudy"].Activated()
+    checks["opened"] = type(panel).__name__
+    eventually(lambda: panel.study is not None, 60)
+    study = panel.study
+    checks["headline"] = panel.result.text()
+    checks["peak_torque"] = study.peak_torque_Nmm
+    checks["torque_samples"] = len(study.torque_Nmm)
+    checks["axes"] = len(panel.figure.axes) if panel.figure is not None else 0
+    checks["plotted_points"] = len(panel.figure.axes[0].lines[0].get_xdata()) \
+        if panel.figure is not None else 0
+    csv_path = panel.export_csv(os.path.join(OUT, "dynamics.csv"))
+    png_path = panel.save_plot(os.path.join(OUT, "dynamics.png"))
+    with open(csv_path, encoding="utf-8") as fh:
+        checks["csv_first_line"] = fh.readline().strip()
+    checks["png_bytes"] = os.path.getsize(png_path)
+    panel.payload.setValue(50.0)
+    panel.driving_joint.setCurrentIndex(2)
+    second = panel.compute()
+    checks["second_joint"] = second.driving_joint
+    checks["payload_raises_peak"] = second.peak_torque_Nmm > 0
+    panel.driving_joint.setCurrentIndex(0)
+    panel.payload.setValue(0.0)
+    simulated = panel.run()
+    checks["simulation_error_deg"] = simulated.simulation.max_angle_error_deg
+    checks["headline_after_simulation"] = panel.result.text()
+    window_shot("dynamics_panel.png")
+    checks["reject"] = panel.reject()
+    checks["unchanged"] = diff(before, snapshot(doc))
+    checks["undo_steps"] = doc.UndoCount - undo
+
+
 STEPS = [activate, inactive_without_document, open_and_save, polynomial_panel, poses_panel,
          animate_panel, collision_panel, collision_free_command, physical_model_panel,
-         export_command, export_panel, run_command, two_mechanisms, panels_in_a_small_window,
+         dynamics_panel, export_command, export_panel, run_command, two_mechanisms, panels_in_a_small_window,
          final_states]
 
 

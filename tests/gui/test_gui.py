@@ -32,11 +32,11 @@ def gui_run(tmp_path_factory):
 
 STEPS = ["activate", "inactive_without_document", "open_and_save", "polynomial_panel",
          "poses_panel", "animate_panel", "collision_panel", "collision_free_command",
-         "physical_model_panel", "export_command", "export_panel", "run_command",
+         "physical_model_panel", "dynamics_panel", "export_command", "export_panel", "run_command",
          "two_mechanisms", "panels_in_a_small_window", "final_states", "done"]
 COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "RL_NewFromPolynomial", "RL_NewFromPoses",
             "RL_Animate", "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
-            "RL_Export", "RL_ExportAnimation", "RL_ToolPathCurve", "RL_PoseFrames",
+            "RL_DynamicsStudy", "RL_Export", "RL_ExportAnimation", "RL_ToolPathCurve", "RL_PoseFrames",
             "RL_AddPose", "RL_Synthesis", "RL_SolutionExplorer"]
 #: Active only where the document has Pose objects / a Synthesis feature.
 SYNTHESIS_COMMANDS = ("RL_Synthesis", "RL_SolutionExplorer")
@@ -380,6 +380,22 @@ def test_physical_model_panel(gui_run):
     assert c["invalid_cancel_unchanged"] == []
     assert c["accept"] is True and c["stored_cp_mm"] == 4.0
     assert c["accept_undo_steps"] == 1 and c["undo_restores"] is True
+
+
+def test_dynamics_panel(gui_run):
+    c = step_checks(gui_run, "dynamics_panel")
+    assert c["opened"] == "DynamicsPanel"
+    assert "N\N{MIDDLE DOT}mm" in c["headline"] and "kg\N{MIDDLE DOT}cm" in c["headline"]
+    assert "Recommended driving joint" in c["headline"] and "safety factor" in c["headline"]
+    assert "no singular configuration" in c["headline"].lower()    # the Bennett: certified
+    assert c["peak_torque"] > 0 and c["torque_samples"] == 360
+    assert c["axes"] == 3 and c["plotted_points"] == 360         # torque, power, loads
+    assert c["csv_first_line"] == "# rational-linkages dynamics study v1"
+    assert c["png_bytes"] > 10000
+    assert c["second_joint"] == 2 and c["payload_raises_peak"] is True
+    assert c["simulation_error_deg"] < 0.1
+    assert "Exudyn" in c["headline_after_simulation"]
+    assert c["reject"] is True and c["unchanged"] == [] and c["undo_steps"] == 0
 
 
 def test_export_command(gui_run):
