@@ -141,14 +141,26 @@ def run_job(job, out, lines):
                "speed and clearance over the cycle: "
                + ", ".join(os.path.basename(p) for p in studies))
     start = time.perf_counter()
-    study = freecad_rl.dynamics_study(doc, speed_rpm=30.0)
+    # the Exudyn forward check for the Bennett (seconds); the 6R's fastest phase needs
+    # about 23000 steps (a minute), so its check runs in the tests, not here
+    simulate = len(freecad_rl.mechanism_parts(doc)[1]) == 4
+    study = freecad_rl.dynamics_study(doc, speed_rpm=30.0, simulate=simulate)
     files = [study.plot(os.path.join(out, f"{name}_dynamics.png")),
              study.csv(os.path.join(out, f"{name}_dynamics.csv"))]
+    sing = study.singularities
+    checked = (f"; Exudyn driven by that torque: angle within "
+               f"{study.simulation.max_angle_error_deg:.3f} deg over one turn "
+               f"({study.simulation.steps} steps)" if study.simulation else "")
     say(lines, f"  dynamics ({time.perf_counter() - start:.1f} s), joint 0 at 30 rpm, "
                f"gravity -z: peak torque {study.peak_torque_Nmm:.3g} N mm "
                f"({study.peak_torque_kgcm:.3g} kg cm), peak power {study.peak_power_W:.3g} W, "
                f"lowest pin safety factor {study.pin_safety_factor:.3g}, best driving joint "
-               f"{study.best_driving_joint} ({min(study.peak_torque_by_joint_Nmm):.3g} N mm): "
+               f"{study.best_driving_joint} "
+               f"({study.peak_torque_by_joint_Nmm[study.best_driving_joint]:.3g} N mm), no "
+               f"dead point (proved), "
+               + ("no singular configuration (certified)" if sing.certified else
+                  f"closest to singular at {sing.closest_deg:.1f} deg (screw condition "
+                  f"{sing.closest_ratio:.1e})") + checked + ": "
                + ", ".join(os.path.basename(p) for p in files))
     curve = freecad_rl.make_tool_path_curve(doc)
     frames = freecad_rl.make_pose_frames(doc, 12)

@@ -10,7 +10,8 @@ through the part, so its centre of mass stays the solid's and its inertia scales
 mass; a real print's walls are solid, so for infill < 1 this slightly underestimates the
 inertia about far axes.  Each link is one rigid body with the pins it carries.  A payload
 (payload_g, at the tool frame plus payload_offset_mm in the tool frame's axes, a point
-mass unless payload_inertia_gmm2 is given) moves with the tool link.
+mass unless payload_inertia_gmm2 is given) moves with the tool link.  Every one of these
+may come from an optional Design cell instead of an argument (dynamics_study).
 """
 
 import math
@@ -29,13 +30,15 @@ from .mechanism_document import (current_mechanism, joint_pins, mechanism_parts,
                                  pose_placement)
 
 __all__ = ["PartMass", "part_masses", "link_bodies", "dynamics_study", "DynamicsStudy",
-           "design_density",
+           "design_inputs",
            "PLA_DENSITY_G_CM3"]
 
 #: PLA's density (g/cm^3): the default without a `density` cell.
 PLA_DENSITY_G_CM3 = 1.24
 _MAX_DENSITY = 25.0      # g/cm^3: above osmium's, no printable material
 _MAX_PAYLOAD_G = 1.0e6
+#: loop_singularities by mechanism data (a pure function of it; seconds for a 6R)
+_SINGULARITIES = {}
 
 
 @dataclass(frozen=True)
@@ -68,15 +71,25 @@ def _density(sheet, density):
     return density * fill * 1e-3
 
 
-def design_density(doc, motion=None):
-    """The density (g/cm^3) of the mechanism's Design cell `density`, PLA's without the
-    cell or for a cell that is not a usable density."""
+def design_inputs(doc, motion=None):
+    """The dynamics inputs the mechanism's Design cells give (for a panel's defaults):
+    {"density": g/cm^3, "payload_g": g, "gravity": True unless the cell gravity is 0}; a
+    missing or unusable cell gives the default (PLA, none, on)."""
     sheet = mechanism_parts(doc, motion)[2]
+    out = {"density": PLA_DENSITY_G_CM3, "payload_g": 0.0, "gravity": True}
+    for key, alias, low, high in (("density", "density", 0.0, _MAX_DENSITY),
+                                  ("payload_g", "payload_g", -1.0, _MAX_PAYLOAD_G)):
+        try:
+            value = float(_cell(sheet, alias, out[key]))
+        except (TypeError, ValueError):
+            continue
+        if low < value <= high:
+            out[key] = value
     try:
-        value = float(_cell(sheet, "density", PLA_DENSITY_G_CM3))
+        out["gravity"] = float(_cell(sheet, "gravity", 1.0)) != 0.0
     except (TypeError, ValueError):
-        return PLA_DENSITY_G_CM3
-    return value if 0 < value <= _MAX_DENSITY else PLA_DENSITY_G_CM3
+        pass
+    return out
 
 
 def _solid_mass_properties(shape):
@@ -142,14 +155,61 @@ def link_bodies(masses, num_links, payload=None):
     return bodies
 
 
+def _sheet_number(sheet, alias, default):
+    """A Design cell's plain number (default without the cell); ValueError naming the
+    cell for text."""
+    value = _cell(sheet, alias, default)
+    if isinstance(value, str):
+        raise ValueError(f"Design cell {alias} must hold a number, not {value!r}")
+    return value
+
+
+def _payload_inputs(sheet, payload_g, offset_mm, inertia_gmm2):
+    """The payload's mass, offset and inertia: the arguments, else the optional Design
+    cells payload_g, payload_dx / payload_dy / payload_dz (mm) and payload_inertia
+    (g mm^2, the same about every axis through its centre), else none."""
+    if payload_g is None:
+        payload_g = _sheet_number(sheet, "payload_g", 0.0)
+    if offset_mm is None:
+        offset_mm = tuple(_sheet_number(sheet, f"payload_d{axis}", 0.0) for axis in "xyz")
+    if inertia_gmm2 is None and sheet is not None and sheet.getCellFromAlias("payload_inertia"):
+        inertia_gmm2 = _sheet_number(sheet, "payload_inertia", 0.0)
+    return payload_g, offset_mm, inertia_gmm2
+
+
+def _gravity_input(sheet, gravity):
+    """Gravity (mm/s^2): the argument, else standard gravity along -z times the optional
+    Design cell `gravity` (1 without it, 0 for none)."""
+    if gravity is not None:
+        return gravity
+    factor = real_number(_sheet_number(sheet, "gravity", 1.0),
+                         "Design cell gravity (a multiple of standard gravity along -z)",
+                         -100.0, 100.0)
+    return (0.0, 0.0, -GRAVITY_MM_S2 * factor)
+
+
 def _payload(mechanism, scale, payload_g, offset_mm, inertia_gmm2):
     mass = real_number(payload_g, "the payload (g)", 0.0, _MAX_PAYLOAD_G)
-    offset = np.asarray(offset_mm, dtype=float)
+    try:
+        offset = np.asarray(offset_mm, dtype=float)
+    except (TypeError, ValueError):
+        offset = np.full(1, np.nan)
     if offset.shape != (3,) or not np.all(np.isfinite(offset)) or \
             np.abs(offset).max() > 1e5:
         raise ValueError("the payload's offset must be three finite numbers (mm)")
-    inertia = np.zeros((3, 3)) if inertia_gmm2 is None else \
-        np.asarray(inertia_gmm2, dtype=float)
+    try:
+        inertia = np.zeros((3, 3)) if inertia_gmm2 is None else \
+            np.asarray(inertia_gmm2, dtype=float)
+    except (TypeError, ValueError):
+        inertia = np.full(1, np.nan)
+    if inertia.shape == ():
+        inertia = float(inertia) * np.eye(3)
+    if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)) or \
+            not np.allclose(inertia, inertia.T, atol=1e-9 * (1 + np.abs(inertia).max())) or \
+            np.linalg.eigvalsh(0.5 * (inertia + inertia.T)).min() < \
+            -1e-9 * (1 + np.abs(inertia).max()) or np.abs(inertia).max() > 1e15:
+        raise ValueError("the payload's inertia must be a number or a symmetric, positive "
+                         "semi-definite 3 x 3 matrix of finite g mm^2")
     tool = pose_placement(mechanism.tool_pose(math.inf), scale)   # the home tool frame
     centre = np.array(tuple(tool.multVec(App.Vector(*offset))))
     turn = np.array(tool.Rotation.toMatrix().A).reshape(4, 4)[:3, :3]
@@ -216,13 +276,17 @@ class DynamicsStudy:
         return self.peak_torque_Nmm / (GRAVITY_MM_S2 * 1e-2)
 
 
-def dynamics_study(doc, speed_rpm=30.0, payload_g=0.0, driving_joint=0, density=None,
-                   gravity=(0.0, 0.0, -GRAVITY_MM_S2), payload_offset_mm=(0.0, 0.0, 0.0),
+def dynamics_study(doc, speed_rpm=30.0, payload_g=None, driving_joint=0, density=None,
+                   gravity=None, payload_offset_mm=None,
                    payload_inertia_gmm2=None, samples=360, motion=None, simulate=False):
     """The torque that drives the document's mechanism at a constant speed_rpm of
-    `driving_joint`, with a payload_g (g) at the tool frame (+ payload_offset_mm), gravity
-    (mm/s^2, document axes; (0, 0, 0) for none) and the parts' densities (module
-    docstring), at `samples` angles of joint 0; also every joint's peak torque as the
+    `driving_joint`, with a payload_g (g) at the tool frame (+ payload_offset_mm, in the
+    tool frame's axes; payload_inertia_gmm2 about its centre), gravity (mm/s^2, document
+    axes; (0, 0, 0) for none) and the parts' densities (module docstring), at `samples`
+    angles of joint 0.  An argument left None takes the Design cell of that name where the
+    sheet has one (density, infill, payload_g, payload_dx/dy/dz, payload_inertia, gravity:
+    a multiple of standard gravity along -z), else the default: PLA, no payload, standard
+    gravity along -z; also every joint's peak torque as the
     driver and the best one (the lowest peak torque among the joints with the best worst
     transmission, within 10 %), the transmission and the loop's singular configurations.
     simulate: also run the Exudyn forward check (kinematics.exudyn_model.simulate_drive;
@@ -233,7 +297,10 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=0.0, driving_joint=0, density=
     mechanism = motion.Proxy.mechanism(motion)
     scale = float(motion.Scale)
     masses = part_masses(doc, density, motion)
-    payload = _payload(mechanism, scale, payload_g, payload_offset_mm, payload_inertia_gmm2)
+    sheet = mechanism_parts(doc, motion)[2]
+    payload = _payload(mechanism, scale, *_payload_inputs(sheet, payload_g, payload_offset_mm,
+                                                          payload_inertia_gmm2))
+    gravity = _gravity_input(sheet, gravity)
     bodies = link_bodies(masses, len(links), payload)
     peaks = []
     chosen = loads = None
@@ -264,4 +331,14 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=0.0, driving_joint=0, density=
         best_driving_joint=int(best), peak_torque_by_joint_Nmm=peaks,
         reactions=loads, pin_safety_factors=list(loads.pin_safety_factors(
             float(links[0].PinRadius.Value))), transmission_by_joint=worst,
-        singularities=loop_singularities(mechanism), bodies=bodies, simulation=simulation)
+        singularities=_singularities(motion.MechanismData, mechanism), bodies=bodies,
+        simulation=simulation)
+
+
+def _singularities(data, mechanism):
+    """loop_singularities of the mechanism, cached by its data (the last few)."""
+    if data not in _SINGULARITIES:
+        if len(_SINGULARITIES) >= 8:
+            _SINGULARITIES.pop(next(iter(_SINGULARITIES)))
+        _SINGULARITIES[data] = loop_singularities(mechanism)
+    return _SINGULARITIES[data]

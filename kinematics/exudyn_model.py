@@ -22,10 +22,18 @@ M (theta'^2 - omega^2) = const, so an integration error of the speed stays as sm
 was made and the angle error grows at most linearly.  Played by time instead, tau(omega t),
 any error is amplified wherever gravity pulls the loop away from the prescribed motion
 (exponentially in those phases), which makes it a check of the integrator's rounding, not
-of the dynamics.  Generalized-alpha with spectral radius 0.9: rho = 1 (no numerical
-damping) stalls Newton's method near the loop's fastest phase; 0.9 damps only the
-frequencies near the step's, far above the loop's.  Units: SI in Exudyn (m, kg, s), mm
-and g outside.
+of the dynamics.
+
+Accuracy (measured, one turn at 30 rpm, generalized-alpha with spectral radius 0.8):
+the Bennett follows within 0.005-0.01 deg at 4000 steps.  The 6R of Eq. 4 is near a
+singular configuration at 16 deg of joint 0 (its screws' sigma_5 / sigma_1 = 1e-3,
+kinematics.dynamics.loop_singularities), where joints 2 and 5 turn 11 (driven at joint 1
+or 4) to 41 (joint 0) times as fast as the driver; driven at joint 1 or 4 it follows within
+0.02-0.1 deg at 23000 steps, and more steps do not make it better (0.1 deg at 46000): the
+error comes from resolving the redundant constraint near that configuration, not from the
+step.  Spectral radius 1 (no numerical damping) stalls Newton's method there, and 0.6 or
+0.9 follow less well (0.25-0.5 deg).  Driven at joint 0 the 6R is outside 0.1 deg.  Units:
+SI in Exudyn (m, kg, s), mm and g outside.
 """
 
 import math
@@ -42,7 +50,7 @@ __all__ = ["ExudynSimulation", "simulate_drive", "simulate_free_swing", "exudyn_
 
 EXUDYN_PACKAGE = "exudyn"
 #: Time steps per turn of the driver, times the loop's largest rate ratio (simulate_drive).
-STEPS_PER_TURN = 3000
+STEPS_PER_TURN = 2000
 
 
 def exudyn_missing():
@@ -144,7 +152,7 @@ def _settings(exu, end_time, steps):
     settings.timeIntegration.endTime = float(end_time)
     settings.timeIntegration.verboseMode = 0
     settings.solutionSettings.writeSolutionToFile = False
-    settings.timeIntegration.generalizedAlpha.spectralRadius = float(__import__("os").environ.get("EXRHO", "0.9"))
+    settings.timeIntegration.generalizedAlpha.spectralRadius = 0.8  # (module docstring)
     settings.timeIntegration.newton.relativeTolerance = 1e-11
     settings.timeIntegration.newton.absoluteTolerance = 1e-15   # forces of mN, in N
     settings.solutionSettings.sensorsWritePeriod = float(end_time) / int(steps)
@@ -204,16 +212,19 @@ def simulate_drive(mechanism, bodies, scale=1.0, speed_rpm=30.0, driving_joint=0
         steps = int(math.ceil(STEPS_PER_TURN * turns * max(1.0, ratio)))
     if not (isinstance(steps, (int, np.integer)) and 10 <= steps <= 10 ** 7):
         raise ValueError(f"steps must be a whole number 10..1e7, got {steps!r}")
-    # the driver's angle q_u about its home axis u over the table, and how it relates to
-    # inverse_dynamics' driving angle q: q_u' = sign q' (sign = +-1), tau_u = sign tau
+    # the driver's angle q_u about its home axis u, and how it relates to inverse_dynamics'
+    # driving angle q: q_u' = sign q' (sign = +-1), so the torque about u is sign tau_q;
+    # the table is read by q = sign q_u (mod 2 pi: it runs over one turn, up or down in
+    # theta with rate_j's sign), linearly between its 3600 samples
     joint, prev = driving_joint, (links - 1 if driving_joint == 0 else driving_joint - 1)
     axis = mechanism.joint_axes()[joint, :3]
     r = link_motion(mechanism, theta)[0]
     q_u = _relative_angles(r, prev, joint, axis)
-    slope = np.gradient(q_u, theta) / rates[joint]
-    sign = float(np.sign(np.median(slope)))
-    table_q = np.append(sign * q_u, 2 * math.pi)            # increasing over one turn
-    table_tau = sign * np.append(table.torque_Nmm, table.torque_Nmm[0]) * 1e-3   # N m
+    sign = float(np.sign(np.median(np.gradient(q_u, theta) / rates[joint])))
+    table_q = np.mod(sign * q_u, 2 * math.pi)
+    order = np.argsort(table_q)
+    table_q = table_q[order]
+    table_tau = sign * table.torque_Nmm[order] * 1e-3               # N m about u
 
     exu, SensorBody, sc, mbs, index, _ = _build(mechanism, bodies, scale, 0.0,
                                                 float(table.theta_dot[0]), gravity)
@@ -229,7 +240,7 @@ def simulate_drive(mechanism, bodies, scale=1.0, speed_rpm=30.0, driving_joint=0
     def torque_now(mbs_):
         rel = rotation_of(mbs_, prev, current).T @ rotation_of(mbs_, joint, current)
         angle = (sign * float(_angles_of(rel[None], axis)[0])) % (2 * math.pi)
-        return float(np.interp(angle, table_q, table_tau))
+        return float(np.interp(angle, table_q, table_tau, period=2 * math.pi))
 
     # the torque acts across the joint: +tau u on the driven link, -tau u on the carrier
     # (u is fixed in both links' frames, so the loads are given in the bodies' frames)
@@ -237,7 +248,7 @@ def simulate_drive(mechanism, bodies, scale=1.0, speed_rpm=30.0, driving_joint=0
         if link != links - 1:
             mbs.CreateTorque(itemNumber=index[link], bodyFixed=True,
                              loadVectorUserFunction=lambda mbs_, t, load, k=direction:
-                             list(k * sign * axis * torque_now(mbs_)))
+                             list(k * axis * torque_now(mbs_)))
     sensors = {link: mbs.AddSensor(SensorBody(bodyNumber=index[link], storeInternal=True,
                                               outputVariableType=rotation))
                for link in (joint, prev) if link != links - 1}

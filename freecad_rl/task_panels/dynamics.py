@@ -46,10 +46,10 @@ def headline(study):
 
 class DynamicsPanel(LongWorkPanel):
     """Driving joint, speed (rpm), payload (g at the tool frame), gravity along -z and the
-    density (g/cm^3; the Design cell `density` or PLA's); Compute shows the headline
-    numbers and the plot of torque, power and the joints' loads; Simulate in Exudyn runs
-    the forward check; Export CSV and Save plot write files.  For tests: compute(),
-    simulate(), study, export_csv(path), save_plot(path), and the inputs driving_joint,
+    density (g/cm^3), their defaults from the Design cells (dynamics_doc.design_inputs);
+    Compute shows the headline numbers and the plot of torque, power and the joints'
+    loads; Simulate in Exudyn runs the forward check; Export CSV and Save plot write
+    files.  For tests: compute(), run() (the Exudyn check), study, export_csv(path), save_plot(path), and the inputs driving_joint,
     speed, payload, gravity, density; accept(), reject()."""
 
     TITLE = "Dynamics study"
@@ -70,16 +70,16 @@ class DynamicsPanel(LongWorkPanel):
         self.speed = spin(0.1, 1000.0, 30.0, 1, " rpm", step=5.0)
         self.speed.setToolTip("The driving joint's constant speed")
         form.addRow("Speed", self.speed)
-        self.payload = spin(0.0, 100000.0, 0.0, 1, " g", step=10.0)
+        given = dynamics_doc.design_inputs(doc, self.motion)
+        self.payload = spin(0.0, 100000.0, given["payload_g"], 1, " g", step=10.0)
         self.payload.setToolTip("A point mass at the tool frame")
         form.addRow("Payload", self.payload)
         self.gravity = QtGui.QCheckBox("along -z of the document")
-        self.gravity.setChecked(True)
+        self.gravity.setChecked(given["gravity"])
         self.gravity.setToolTip("Standard gravity, 9.81 m/s\N{SUPERSCRIPT TWO}, along the "
                                 "document's -z axis")
         form.addRow("Gravity", self.gravity)
-        sheet_density = dynamics_doc.design_density(doc, self.motion)
-        self.density = spin(0.01, 25.0, sheet_density, 3, " g/cm\N{SUPERSCRIPT THREE}",
+        self.density = spin(0.01, 25.0, given["density"], 3, " g/cm\N{SUPERSCRIPT THREE}",
                             step=0.05)
         self.density.setToolTip("The parts' material (PLA 1.24, PETG 1.27, ABS 1.04); the "
                                 "Design cell `density` gives the default")

@@ -172,8 +172,21 @@ def test_study_reports_and_writes_csv_and_plot(prototype, tmp_path):
     n = len(motion.LinkNames)
     assert study.peak_torque_Nmm == pytest.approx(np.abs(study.torque_Nmm).max())
     assert study.peak_torque_kgcm == pytest.approx(study.peak_torque_Nmm / 98.0665)
-    assert study.best_driving_joint == int(np.argmin(study.peak_torque_by_joint_Nmm))
+    # the recommendation: the lowest peak torque among the joints whose worst transmission
+    # is within 10 % of the best one's
+    worst = study.transmission_by_joint
+    assert len(worst) == n and all(0 < w <= 1 for w in worst)
+    good = [j for j in range(n) if worst[j] >= 0.9 * max(worst)]
+    assert study.best_driving_joint in good
+    assert study.peak_torque_by_joint_Nmm[study.best_driving_joint] == \
+        min(study.peak_torque_by_joint_Nmm[j] for j in good)
     assert len(study.peak_torque_by_joint_Nmm) == n and study.dead_points_deg == [[]] * n
+    sing = study.singularities
+    assert sing.rank == n - 1 and sing.singular_deg == ()
+    if n == 4:                                   # the Bennett: proved regular everywhere
+        assert sing.certified and sing.lower_bound > 0
+    else:                                        # the 6R: close to singular near 16 deg
+        assert sing.closest_ratio > 1e-6
     assert study.reactions.residual <= 1e-9 * max(np.abs(study.reactions.force_N).max(), 1)
     assert 0 < study.pin_safety_factor < math.inf
     path = study.csv(tmp_path / "dynamics.csv")
@@ -196,6 +209,10 @@ def test_study_reports_and_writes_csv_and_plot(prototype, tmp_path):
     (dict(density=0.0), "density"),
     (dict(density=1e6), "density"),
     (dict(driving_joint=99), "driving joint"),
+    (dict(payload_g=10.0, payload_inertia_gmm2=[[1.0, 0.0], [0.0, 1.0]]), "inertia"),
+    (dict(payload_g=10.0, payload_inertia_gmm2=-5.0), "inertia"),
+    (dict(payload_g=10.0, payload_offset_mm="up"), "offset"),
+    (dict(speed_rpm=-30.0, simulate=True), "speed"),
 ])
 def test_bad_input_leaves_the_document(prototype, change, words):
     doc, motion = prototype
@@ -204,3 +221,66 @@ def test_bad_input_leaves_the_document(prototype, change, words):
         freecad_rl.dynamics_study(doc, **change)
     assert words in str(info.value)
     assert (float(motion.Angle), doc.UndoCount, [o.Name for o in doc.Objects]) == before
+
+
+def _with_cells(sheet, cells):
+    """Put `cells` (alias -> content) in free cells of the Design sheet; returns an undo."""
+    placed = []
+    for k, (alias, content) in enumerate(cells.items()):
+        address = f"K{200 + k}"
+        sheet.set(address, content)
+        sheet.setAlias(address, alias)
+        placed.append(address)
+    sheet.recompute()
+
+    def undo():
+        for address in placed:
+            sheet.setAlias(address, "")
+            sheet.clear(address)
+        sheet.recompute()
+    return undo
+
+
+def test_design_cells_give_the_inputs(prototype):
+    """density, infill, payload_g, payload_dx/dy/dz, payload_inertia and gravity cells
+    give what the arguments give; text in one is an error naming the cell."""
+    doc, motion = prototype
+    sheet = freecad_rl.mechanism_parts(doc, motion)[2]
+    by_arguments = freecad_rl.dynamics_study(
+        doc, density=1.0 * 0.5, payload_g=25.0, payload_offset_mm=(0.0, 0.0, 5.0),
+        payload_inertia_gmm2=40.0, gravity=(0.0, 0.0, -2 * dynamics_doc.GRAVITY_MM_S2))
+    undo = _with_cells(sheet, {"density": "1.0", "infill": "0.5", "payload_g": "25",
+                               "payload_dz": "5", "payload_inertia": "40", "gravity": "2"})
+    try:
+        assert dynamics_doc.design_inputs(doc, motion) == {"density": 1.0, "payload_g": 25.0,
+                                                           "gravity": True}
+        by_cells = freecad_rl.dynamics_study(doc)
+        assert np.allclose(by_cells.torque_Nmm, by_arguments.torque_Nmm, rtol=1e-12,
+                           atol=1e-12 * by_arguments.peak_torque_Nmm)
+        default = freecad_rl.dynamics_study(doc, density=1.24, payload_g=0.0,
+                                            gravity=(0.0, 0.0, -dynamics_doc.GRAVITY_MM_S2))
+        assert not np.allclose(default.torque_Nmm, by_cells.torque_Nmm)
+        sheet.set("K202", "lots")
+        sheet.recompute()
+        with pytest.raises(ValueError, match="Design cell payload_g"):
+            freecad_rl.dynamics_study(doc)
+    finally:
+        undo()
+    assert dynamics_doc.design_inputs(doc, motion) == {"density": 1.24, "payload_g": 0.0,
+                                                       "gravity": True}
+
+
+def test_exudyn_follows_the_computed_torque(prototype):
+    """The forward check on the real parts (their OCC mass properties), driven at the
+    recommended joint: the driving angle stays within 0.1 deg of the prescribed motion."""
+    doc, motion = prototype
+    before = (float(motion.Angle), doc.UndoCount)
+    plain = freecad_rl.dynamics_study(doc, speed_rpm=30.0)
+    study = freecad_rl.dynamics_study(doc, speed_rpm=30.0, simulate=True,
+                                      driving_joint=plain.best_driving_joint)
+    sim = study.simulation
+    assert sim.times_s[-1] == pytest.approx(2.0) and abs(sim.angle_deg[-1] - 360.0) < 0.1
+    print(f"[exudyn] {len(motion.LinkNames)}R driven at joint {study.driving_joint}: "
+          f"{sim.max_angle_error_deg:.4f} deg over {sim.steps} steps")
+    assert sim.max_angle_error_deg < 0.1, sim.max_angle_error_deg
+    assert (float(motion.Angle), doc.UndoCount) == before

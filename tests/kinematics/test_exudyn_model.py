@@ -1,21 +1,21 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """kinematics.exudyn_model: Exudyn's forward simulation against kinematics.dynamics, two
 independent computations.  Driven by the computed torque, the loop follows the prescribed
-constant speed within 0.1 deg over a full turn (both paper designs, the 6R at its best
-driving joint); released from rest under gravity it keeps its total energy within 0.1 %
+constant speed within 0.1 deg over a full turn (the Bennett here; the 6R on its real parts
+in tests/freecad/test_dynamics_doc.py); released from rest under gravity it keeps its total energy within 0.1 %
 over one second; bad input and a missing Exudyn give clear errors."""
 
 import math
+import os
 import sys
 
 import numpy as np
 import pytest
 
 from kinematics import exudyn_model
-from kinematics.dynamics import RigidBody, inverse_dynamics, transmission
+from kinematics.dynamics import RigidBody, inverse_dynamics
 
-sys.path.insert(0, __import__("os").path.join(__import__("os").path.dirname(__file__),
-                                              "..", "..", "examples"))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "examples"))
 import paper  # noqa: E402
 
 exudyn = pytest.importorskip("exudyn")      # a skip fails the run (conftest.py)
@@ -48,21 +48,17 @@ def design(request):
     return request.param, mechanism, float(scale), _rods(mechanism, float(scale))
 
 
-def _best_joint(mechanism, bodies, scale):
-    """The driving joint with the best worst-case transmission (the 6R of Eq. 4: joint 1)."""
-    theta = np.linspace(0, 2 * math.pi, 3600, endpoint=False)
-    return int(np.argmax([transmission(mechanism, theta, j).min()
-                          for j in range(mechanism.num_joints)]))
-
-
-def test_the_computed_torque_drives_the_prescribed_motion(design):
-    name, mechanism, scale, bodies = design
-    joint = 0 if name == "bennett" else _best_joint(mechanism, bodies, scale)
+@pytest.mark.parametrize("joint", [0, 1])
+def test_the_computed_torque_drives_the_prescribed_motion(joint):
+    """The Bennett driven at two of its joints (the 6R, a minute, is checked on its real
+    parts in tests/freecad/test_dynamics_doc.py)."""
+    mechanism, scale = paper.bennett_mechanism(), float(paper.BENNETT_DEMO_SCALE)
+    bodies = _rods(mechanism, scale)
     sim = exudyn_model.simulate_drive(mechanism, bodies, scale, speed_rpm=30.0,
                                       driving_joint=joint)
     assert sim.times_s[-1] == pytest.approx(2.0)                # one turn at 30 rpm
     assert abs(sim.angle_deg[-1] - 360.0) < 0.1
-    assert sim.max_angle_error_deg < 0.1, (name, joint, sim.max_angle_error_deg)
+    assert sim.max_angle_error_deg < 0.1, (joint, sim.max_angle_error_deg)
 
 
 def test_a_wrong_torque_does_not_follow():
