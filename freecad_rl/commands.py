@@ -217,7 +217,7 @@ class DynamicsStudyCommand(_MechanismPanelCommand):
 
     def GetResources(self):
         return {"Pixmap": resources.icon_path("DynamicsStudy.svg"),
-                "MenuText": "&Dynamics study...",
+                "MenuText": "Dynam&ics study...",
                 "ToolTip": "The torque a motor needs to drive the prototype at a constant "
                            "speed (N\N{MIDDLE DOT}mm and kg\N{MIDDLE DOT}cm), its power, "
                            "the pins' loads and safety factors, the best joint to drive, "

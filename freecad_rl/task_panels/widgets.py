@@ -330,12 +330,33 @@ class FitScroll(QtGui.QScrollArea):
         if overflow > 0 and self.MIN_HEIGHT < self.maximumHeight() <= room + 1:
             self._excess += overflow
             room -= overflow
+        elif overflow == 0 and self._excess > 0:
+            # room left below everything the task view shows: give back what an earlier
+            # overflow took (a transient one while the task view was laid out)
+            gap = view.viewport().height() - _shown_bottom(content)
+            if gap > 8:
+                given = min(self._excess, gap - 4)
+                self._excess -= given
+                room += given
         room = max(room, self.MIN_HEIGHT)
+        changed = False
         if abs(room - self.maximumHeight()) > 1:
             self.setMaximumHeight(room)
+            changed = True
         if self.fill and abs(room - self._room) > 1:
             self._room = room
             self.updateGeometry()
+            changed = True
+        if changed:          # look again once the task view is laid out with the new height
+            QtCore.QTimer.singleShot(50, self.refit)
+
+
+def _shown_bottom(content):
+    """The lowest bottom edge (in content's coordinates) of content's visible child
+    widgets: below it the task view is empty."""
+    bottoms = [child.geometry().bottom() + 1 for child in content.children()
+               if isinstance(child, QtGui.QWidget) and child.isVisible()]
+    return max(bottoms, default=0)
 
 
 class Panel:

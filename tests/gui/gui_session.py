@@ -612,6 +612,11 @@ def collision_panel(checks):
     checks["panel_bottom_gap"] = (view.viewport().height()
                                   - panel.form.mapTo(view.viewport(), QtCore.QPoint(
                                       0, panel.form.height())).y()) if view else None
+    checks["fit_state"] = {"excess": panel.body._excess, "room": panel.body._room,
+                           "max_height": panel.body.maximumHeight(),
+                           "height": panel.body.height(),
+                           "content_hint": view.widget().sizeHint().height() if view else None,
+                           "viewport": view.viewport().height() if view else None}
     window_shot("collision_panel.png")
     checks["reject"] = panel.reject()
     checks["cancel_unchanged"] = diff(before, snapshot(doc))
@@ -1002,10 +1007,19 @@ def export_panel(checks):
 
     def where():
         return [list(global_rect(w).getRect()) for w in widgets]
-    before_m3 = where()
+
+    def layout_now():       # what may have moved them: for the failure message
+        view = task_view()
+        return {"form": list(global_rect(panel.form).getRect()),
+                "status": list(global_rect(panel.status).getRect()),
+                "body": list(global_rect(panel.body).getRect()),
+                "body_scroll": panel.body.verticalScrollBar().value(),
+                "task_view_scroll": view.verticalScrollBar().value() if view else None}
+    before_m3, layout_before = where(), layout_now()
     panel.style.setCurrentIndex(panel.style.findData("M3"))
     process_events(0.3)
     checks["m3_geometry"] = [before_m3, where()]   # nothing moves when M3 is chosen
+    checks["m3_layout"] = [layout_before, layout_now()]
     checks["m3_cell"] = sheet.get("joint_style")
     checks["m3_pin_styles"] = [p.JointStyle for p in pins]
     checks["m3_pins_valid"] = all(p.isValid() and not p.Shape.isNull() for p in pins)

@@ -299,7 +299,7 @@ def test_collision_panel_shows_the_certified_clearance(gui_run):
     # view's bottom, and nothing to scroll
     assert c["pair_rows_in_sight"] >= min(8, c["pairs"]), c["pair_rows_in_sight"]
     assert c["task_view_scrolls"] == 0
-    assert c["panel_bottom_gap"] < 80, c["panel_bottom_gap"]
+    assert c["panel_bottom_gap"] < 80, (c["panel_bottom_gap"], c["fit_state"])
 
 
 def test_make_collision_free_command(gui_run):
@@ -450,7 +450,7 @@ def test_export_panel_settings(gui_run):
     # choosing M3 moves none of the panel's fields and buttons (a click meant for a bed
     # field lands on it)
     before, after = c["m3_geometry"]
-    assert before == after, c["m3_geometry"]
+    assert before == after, (c["m3_geometry"], c["m3_layout"])
     assert "M3" in c["m3_status"]
     assert c["m3_undo_steps"] == 1 and c["m3_undo_names"] == ["Set joint style"]
     assert c["pin_cell"] == "pin" and c["pin_pins_valid"] is True
@@ -582,8 +582,8 @@ def test_screenshots_are_not_blank(gui_run):
     assert names == sorted(["mechanism_3d.png", "polynomial_panel.png", "poses_panel.png",
                             "animate_panel.png", "collision_panel.png",
                             "collision_free_panel.png", "clearance_panel.png",
-                            "physical_panel.png", "export_panel.png",
-                            "export_panel_screws.png"])
+                            "physical_panel.png", "dynamics_panel.png",
+                            "export_panel.png", "export_panel_screws.png"])
     for path, stats in shots.items():
         width, height, pixels = read_png(path)
         assert (width, height) == (stats["width"], stats["height"])
