@@ -278,7 +278,8 @@ class DynamicsStudy:
 
 def dynamics_study(doc, speed_rpm=30.0, payload_g=None, driving_joint=0, density=None,
                    gravity=None, payload_offset_mm=None,
-                   payload_inertia_gmm2=None, samples=360, motion=None, simulate=False):
+                   payload_inertia_gmm2=None, samples=360, motion=None, simulate=False,
+                   progress=None):
     """The torque that drives the document's mechanism at a constant speed_rpm of
     `driving_joint`, with a payload_g (g) at the tool frame (+ payload_offset_mm, in the
     tool frame's axes; payload_inertia_gmm2 about its centre), gravity (mm/s^2, document
@@ -290,7 +291,8 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=None, driving_joint=0, density
     driver and the best one (the lowest peak torque among the joints with the best worst
     transmission, within 10 %), the transmission and the loop's singular configurations.
     simulate: also run the Exudyn forward check (kinematics.exudyn_model.simulate_drive;
-    RuntimeError naming the package if Exudyn is missing).  The document does not change.
+    RuntimeError naming the package if Exudyn is missing; progress(share) is called as it
+    goes, and returning False stops it: kinematics.exudyn_model.SimulationCancelled).  The document does not change.
     Returns a DynamicsStudy; ValueError for bad input or a mechanism that is out of
     date."""
     motion, links, _ = current_mechanism(doc, motion)
@@ -322,7 +324,7 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=None, driving_joint=0, density
     if simulate:
         from kinematics.exudyn_model import simulate_drive
         simulation = simulate_drive(mechanism, bodies, scale, speed_rpm, driving_joint,
-                                    gravity=gravity)
+                                    gravity=gravity, progress=progress)
     return DynamicsStudy(
         angles_deg=chosen.angles_deg, torque_Nmm=chosen.torque_Nmm, power_W=chosen.power_W,
         peak_torque_Nmm=chosen.peak_torque_Nmm, rms_torque_Nmm=chosen.rms_torque_Nmm,

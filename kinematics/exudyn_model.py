@@ -45,12 +45,16 @@ from .dynamics import (GRAVITY_MM_S2, RigidBody, inverse_dynamics, joint_rate_ra
                        link_motion)
 from .mechanism import RationalMechanism
 
-__all__ = ["ExudynSimulation", "simulate_drive", "simulate_free_swing", "exudyn_missing",
-           "EXUDYN_PACKAGE"]
+__all__ = ["ExudynSimulation", "SimulationCancelled", "simulate_drive",
+           "simulate_free_swing", "exudyn_missing", "EXUDYN_PACKAGE"]
 
 EXUDYN_PACKAGE = "exudyn"
 #: Time steps per turn of the driver, times the loop's largest rate ratio (simulate_drive).
 STEPS_PER_TURN = 2000
+
+
+class SimulationCancelled(Exception):
+    """simulate_drive stopped by its progress callback."""
 
 
 def exudyn_missing():
@@ -180,7 +184,8 @@ def _relative_angles(r, prev, joint, axis):
 
 
 def simulate_drive(mechanism, bodies, scale=1.0, speed_rpm=30.0, driving_joint=0, turns=1.0,
-                   steps=None, gravity=(0.0, 0.0, -GRAVITY_MM_S2), torque_bodies=None):
+                   steps=None, gravity=(0.0, 0.0, -GRAVITY_MM_S2), torque_bodies=None,
+                   progress=None):
     """Drive `driving_joint` with the torque of kinematics.dynamics.inverse_dynamics for a
     constant speed_rpm, as a function of its simulated angle (module docstring), and
     simulate `turns` turns in Exudyn from the home pose at the prescribed speed: the
@@ -188,7 +193,9 @@ def simulate_drive(mechanism, bodies, scale=1.0, speed_rpm=30.0, driving_joint=0
     the largest rate of another joint per unit of the driver's, which resolves the loop's
     fastest phase: the error falls with about the third power of the step).  Returns an ExudynSimulation (max_angle_error_deg, the largest
     deviation of the driving angle).  torque_bodies: the bodies the torque is computed for
-    (None: `bodies`; others show how a wrong torque fails the check)."""
+    (None: `bodies`; others show how a wrong torque fails the check).  progress: called
+    with the share of the simulated time done (0..1) every 1 % of the steps; when it
+    returns False the simulation stops and SimulationCancelled is raised."""
     if not isinstance(mechanism, RationalMechanism):
         raise ValueError("the Exudyn model needs a kinematics.RationalMechanism")
     links = mechanism.num_joints
@@ -252,9 +259,24 @@ def simulate_drive(mechanism, bodies, scale=1.0, speed_rpm=30.0, driving_joint=0
     sensors = {link: mbs.AddSensor(SensorBody(bodyNumber=index[link], storeInternal=True,
                                               outputVariableType=rotation))
                for link in (joint, prev) if link != links - 1}
-    mbs.Assemble()
     end = turns * 2 * math.pi / omega
+    stopped = []
+    if progress is not None:
+        every = max(1, steps // 100)
+        counter = [0]
+
+        def report(mbs_, t):
+            counter[0] += 1
+            if counter[0] % every == 0 and progress(min(1.0, t / end)) is False:
+                stopped.append(t)
+                return False
+            return True
+        mbs.SetPreStepUserFunction(report)
+    mbs.Assemble()
     mbs.SolveDynamic(_settings(exu, end, steps))
+    if stopped:
+        raise SimulationCancelled(f"the simulation was stopped at {stopped[0]:.3f} s of "
+                                  f"{end:.3f} s")
     stored = {link: np.asarray(mbs.GetSensorStoredData(s)) for link, s in sensors.items()}
     times = next(iter(stored.values()))[:, 0]
     rots = np.stack([stored[link][:, 1:10].reshape(-1, 3, 3) if link in stored else

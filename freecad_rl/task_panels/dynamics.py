@@ -121,12 +121,19 @@ class DynamicsPanel(LongWorkPanel):
                              else 0.0))
 
     def compute(self, simulate=False):
-        """Run the study (with the Exudyn check if simulate); returns it (None after an
-        error, which is shown)."""
+        """Run the study (with the Exudyn check if simulate, with progress and Cancel);
+        returns it (None after an error, which is shown, or a cancel)."""
+        from kinematics.exudyn_model import SimulationCancelled
         QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
         try:
-            study = dynamics_doc.dynamics_study(self.doc, motion=self.motion,
-                                                simulate=simulate, **self._options())
+            study = dynamics_doc.dynamics_study(
+                self.doc, motion=self.motion, simulate=simulate,
+                progress=(lambda share: self._progress(
+                    share, f"Exudyn: {100 * share:.0f} % of one turn simulated"))
+                if simulate else None, **self._options())
+        except SimulationCancelled:
+            set_status(self.status, "The simulation was cancelled.", None)
+            return None
         except Exception as exc:  # noqa: BLE001 - shown to the user
             set_status(self.status, f"The study failed: {error_text(exc)}", False)
             self._error(exc)
@@ -143,19 +150,24 @@ class DynamicsPanel(LongWorkPanel):
         return study
 
     def run(self):
-        """Simulate in Exudyn (the study with simulate=True); returns the study."""
-        self.step_label.setText("Exudyn: simulating one turn\N{HORIZONTAL ELLIPSIS}")
+        """Simulate in Exudyn (the study with simulate=True; progress and Cancel); returns
+        the study (None after an error or a cancel)."""
+        self._cancel_requested = False
+        self.progress.setValue(0)
+        self.step_label.setText("Exudyn: building the model\N{HORIZONTAL ELLIPSIS}")
         self._set_running(True)
         try:
             return self.compute(simulate=True)
         finally:
             self._set_running(False)
+            self.progress.setValue(0)
             self.step_label.setText("\N{NO-BREAK SPACE}")
 
     def _set_running(self, running):
         super()._set_running(running)
-        self.cancel_button.setEnabled(False)      # Exudyn's solver runs to its end
-        self.compute_button.setEnabled(not running)
+        for widget in (self.compute_button, self.driving_joint, self.speed, self.payload,
+                       self.gravity, self.density):
+            widget.setEnabled(not running)
         QtGui.QApplication.processEvents()
 
     def _file(self, path, title, pattern, suffix):

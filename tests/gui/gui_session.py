@@ -1362,6 +1362,7 @@ def dynamics_panel(checks):
     panel.payload.setValue(0.0)
     simulated = panel.run()
     checks["simulation_error_deg"] = simulated.simulation.max_angle_error_deg
+    checks["simulation_progress_calls"] = panel.progress_calls
     checks["headline_after_simulation"] = panel.result.text()
     window_shot("dynamics_panel.png")
     checks["reject"] = panel.reject()

@@ -393,7 +393,7 @@ def test_dynamics_panel(gui_run):
     assert c["csv_first_line"] == "# rational-linkages dynamics study v1"
     assert c["png_bytes"] > 10000
     assert c["second_joint"] == 2 and c["payload_raises_peak"] is True
-    assert c["simulation_error_deg"] < 0.1
+    assert c["simulation_error_deg"] < 0.1 and c["simulation_progress_calls"] >= 99
     assert "Exudyn" in c["headline_after_simulation"]
     assert c["reject"] is True and c["unchanged"] == [] and c["undo_steps"] == 0
 

@@ -111,3 +111,16 @@ def test_a_missing_exudyn_names_the_package(monkeypatch):
     mechanism, scale = paper.bennett_mechanism(), float(paper.BENNETT_DEMO_SCALE)
     with pytest.raises(RuntimeError, match="pip install exudyn"):
         exudyn_model.simulate_drive(mechanism, _rods(mechanism, scale), scale)
+
+
+def test_progress_and_cancel():
+    mechanism, scale = paper.bennett_mechanism(), float(paper.BENNETT_DEMO_SCALE)
+    bodies = _rods(mechanism, scale)
+    shares = []
+    sim = exudyn_model.simulate_drive(mechanism, bodies, scale, steps=2000,
+                                      progress=lambda share: shares.append(share))
+    assert len(shares) >= 99 and shares == sorted(shares) and 0 < shares[0] <= shares[-1] <= 1
+    assert shares[-1] > 0.98 and sim.max_angle_error_deg < 0.1
+    with pytest.raises(exudyn_model.SimulationCancelled, match="stopped at"):
+        exudyn_model.simulate_drive(mechanism, bodies, scale, steps=2000,
+                                    progress=lambda share: share < 0.3)
