@@ -224,8 +224,8 @@ class DynamicsStudy:
     peak_power_W, rms_torque_Nmm, parts (PartMass), driving_joint, speed_rpm, dynamics
     (the kinematics.dynamics.InverseDynamics), dead_points_deg (per joint as the driver:
     none, kinematics.dynamics proves it), best_driving_joint (the lowest peak torque),
-    reactions (the joints' loads with joint 0 driving: kinematics.dynamics.JointReactions,
-    minimum-norm) and pin_safety_factors (per joint, for the Design cell pin_radius);
+    reactions (the joints' loads with that joint driving: kinematics.dynamics.
+    JointReactions, minimum-norm) and pin_safety_factors (per joint, for the Design cell pin_radius);
     transmission_by_joint (per joint as the driver: its worst transmission over the turn,
     kinematics.dynamics.transmission), singularities (kinematics.dynamics.
     LoopSingularities: the loop's singular configurations, certified where it can be),
@@ -245,7 +245,7 @@ class DynamicsStudy:
     dead_points_deg: list
     best_driving_joint: int
     peak_torque_by_joint_Nmm: list = field(default_factory=list)
-    reactions: object = None          # kinematics.dynamics.JointReactions (joint 0 driving)
+    reactions: object = None          # kinematics.dynamics.JointReactions
     pin_safety_factors: list = field(default_factory=list)
     transmission_by_joint: list = field(default_factory=list)
     singularities: object = None
@@ -311,7 +311,6 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=None, driving_joint=0, density
         peaks.append(result.peak_torque_Nmm)
         if joint == driving_joint:
             chosen = result
-        if joint == 0:
             loads = joint_reactions(mechanism, bodies, scale, result)
     if chosen is None:
         raise ValueError(f"the driving joint must be 0..{len(links) - 1}, got "

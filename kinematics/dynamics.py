@@ -78,7 +78,7 @@ from .mechanism import RationalMechanism
 from .motion_study import _loop_factors
 
 __all__ = ["RigidBody", "InverseDynamics", "inverse_dynamics", "link_motion",
-           "joint_rate_ratios", "transmission", "LoopSingularities", "loop_singularities",
+           "joint_rate_ratios", "joint_turn_signs", "transmission", "LoopSingularities", "loop_singularities",
            "JointReactions", "joint_reactions", "GRAVITY_MM_S2",
            "MAX_SPEED_RPM", "PLA_SHEAR_STRENGTH_MPA"]
 
@@ -482,11 +482,44 @@ class JointReactions:
             return np.where(stress > 0, strength_MPa / stress, np.inf)
 
 
+def _rotation_angle(rotations, axis):
+    """The angle (radians, in (-pi, pi]) of each rotation (..., 3, 3) about `axis`."""
+    vee = np.stack([rotations[..., 2, 1] - rotations[..., 1, 2],
+                    rotations[..., 0, 2] - rotations[..., 2, 0],
+                    rotations[..., 1, 0] - rotations[..., 0, 1]], axis=-1) / 2
+    cos = (np.trace(rotations, axis1=-2, axis2=-1) - 1) / 2
+    return np.arctan2(vee @ axis, cos)
+
+
+def joint_turn_signs(mechanism):
+    """For each joint j, +1 or -1: how its angle (RationalMechanism.joint_angles, the
+    driving angle of inverse_dynamics) turns link j relative to link j-1 (link N-1 for
+    joint 0) about the home axis direction u_j: the torque about u_j is sign_j times the
+    torque of that angle.  ValueError if the two rates are not equal up to that sign."""
+    links = mechanism.num_joints
+    theta = np.array([0.7, 2.9, 4.4])
+    h = 1e-6
+    rotations = [link_motion(mechanism, theta + e)[0] for e in (-h, h)]
+    rates = joint_rate_ratios(mechanism, theta)[0]
+    axes = mechanism.joint_axes()[:, :3]
+    signs = []
+    for j in range(links):
+        prev = links - 1 if j == 0 else j - 1
+        turns = [_rotation_angle(np.swapaxes(r[prev], -1, -2) @ r[j], axes[j])
+                 for r in rotations]
+        ratio = np.angle(np.exp(1j * (turns[1] - turns[0]))) / (2 * h) / rates[j]
+        if not np.allclose(np.abs(ratio), 1.0, atol=1e-5) or np.ptp(np.sign(ratio)):
+            raise ValueError(f"joint {j}'s angle does not turn its link about its axis")
+        signs.append(float(np.sign(ratio[0])))
+    return signs
+
+
 def joint_reactions(mechanism, bodies, scale, dynamics):
     """The joint loads along an inverse_dynamics result (same bodies and scale): the
     Newton-Euler equations of every moving link (forces and moments about its centre of
-    mass, gravity included, the drive torque on joint 0 about its axis) solved for the
-    joints' forces and their moments across the axes.
+    mass, gravity included, the drive torque about the driving joint's axis: on link j
+    and, opposite, on link j-1) solved for the joints' forces and their moments across
+    the axes.
 
     The loop is overconstrained: its N joints carry 5 N unknowns and the 6 (N - 1)
     equations have rank 6 (N - 1) - 1 (the loop's one motion), so for rigid links the
@@ -494,10 +527,9 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
     a 6R).  This returns the minimum-norm solution, forces in N and moments in N mm
     divided by the linkage's scale (mm per unit, a length of the size of the links): the
     loads of a loop without prestress, shared evenly in that norm; a printed loop's real
-    share depends on its compliance and its fits.  Driving by another
-    joint than 0 is not handled here (dynamics.driving_joint must be 0)."""
-    if dynamics.driving_joint != 0 or dynamics.theta_dot is None:
-        raise ValueError("joint_reactions needs an inverse_dynamics result driven by joint 0")
+    share depends on its compliance and its fits."""
+    if not isinstance(dynamics, InverseDynamics) or dynamics.theta_dot is None:
+        raise ValueError("joint_reactions needs an inverse_dynamics result")
     links = mechanism.num_joints
     theta = np.radians(dynamics.angles_deg)
     r, r1, r2, d, d1, d2 = link_motion(mechanism, theta, scale)
@@ -512,7 +544,8 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
     per_link = {}
     for body in bodies:
         per_link.setdefault(body.link, []).append(body)
-    tau = dynamics.torque_Nmm * 1e-3            # N m
+    driver = int(dynamics.driving_joint)
+    tau = joint_turn_signs(mechanism)[driver] * dynamics.torque_Nmm * 1e-3   # N m about u
     for s in range(k):
         # the joint axes now: joint j moves with link j-1 (base for j = 0)
         carriers = [links - 1] + list(range(links - 1))
@@ -565,8 +598,8 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
                 block_m[:, 5 * j:5 * j + 3] += sign * cross
                 block_m[:, 5 * j + 3] += sign * e1 * length * 1e-3
                 block_m[:, 5 * j + 4] += sign * e2 * length * 1e-3
-                if j == 0:
-                    drive = tau[s] * u
+                if j == driver:
+                    drive = drive + sign * tau[s] * u
             rows += [block_f, block_m]
             rhs += [mass * accel - mass * gravity * 1e-3,
                     inertia @ alpha + np.cross(omega, inertia @ omega) - drive]

@@ -41,8 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import (GRAVITY_MM_S2, RigidBody, inverse_dynamics, joint_rate_ratios,
-                       link_motion)
+from .dynamics import (GRAVITY_MM_S2, _rotation_angle, inverse_dynamics,
+                       joint_rate_ratios, joint_turn_signs, link_motion)
 from .mechanism import RationalMechanism
 
 __all__ = ["ExudynSimulation", "SimulationCancelled", "simulate_drive",
@@ -169,10 +169,7 @@ def _settings(exu, end_time, steps):
 
 def _angles_of(rotations, axis):
     """Rotation angle about `axis` of each 3x3 rotation (radians, unwrapped)."""
-    vee = np.stack([rotations[:, 2, 1] - rotations[:, 1, 2], rotations[:, 0, 2] - rotations[:, 2, 0],
-                    rotations[:, 1, 0] - rotations[:, 0, 1]], axis=-1) / 2
-    cos = (np.trace(rotations, axis1=1, axis2=2) - 1) / 2
-    return np.unwrap(np.arctan2(vee @ axis, cos))
+    return np.unwrap(_rotation_angle(rotations, axis))
 
 
 def _relative_angles(r, prev, joint, axis):
@@ -227,7 +224,7 @@ def simulate_drive(mechanism, bodies, scale=1.0, speed_rpm=30.0, driving_joint=0
     axis = mechanism.joint_axes()[joint, :3]
     r = link_motion(mechanism, theta)[0]
     q_u = _relative_angles(r, prev, joint, axis)
-    sign = float(np.sign(np.median(np.gradient(q_u, theta) / rates[joint])))
+    sign = joint_turn_signs(mechanism)[joint]
     table_q = np.mod(sign * q_u, 2 * math.pi)
     order = np.argsort(table_q)
     table_q = table_q[order]

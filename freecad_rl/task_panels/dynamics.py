@@ -21,8 +21,7 @@ def headline(study):
              f"({study.peak_torque_kgcm:.2f} kg\N{MIDDLE DOT}cm), RMS "
              f"{study.rms_torque_Nmm:.1f} N\N{MIDDLE DOT}mm; peak power "
              f"{study.peak_power_W:.3g} W",
-             f"Lowest pin safety factor {study.pin_safety_factor:.3g} (PLA, joint 0 "
-             f"driving); mass {sum(p.mass_g for p in study.parts):.1f} g",
+             f"Lowest pin safety factor {study.pin_safety_factor:.3g} (PLA shear); mass {sum(p.mass_g for p in study.parts):.1f} g",
              f"Recommended driving joint: {study.best_driving_joint} (peak "
              f"{study.peak_torque_by_joint_Nmm[study.best_driving_joint]:.1f} "
              f"N\N{MIDDLE DOT}mm, worst transmission "

@@ -189,6 +189,10 @@ def test_study_reports_and_writes_csv_and_plot(prototype, tmp_path):
         assert sing.closest_ratio > 1e-6
     assert study.reactions.residual <= 1e-9 * max(np.abs(study.reactions.force_N).max(), 1)
     assert 0 < study.pin_safety_factor < math.inf
+    # driven at another joint: the loads of that drive (they balance with its torque)
+    third = freecad_rl.dynamics_study(doc, speed_rpm=30.0, payload_g=20.0, driving_joint=2)
+    assert third.reactions.residual <= 1e-9 * max(np.abs(third.reactions.force_N).max(), 1)
+    assert not np.allclose(third.reactions.shear_N, study.reactions.shear_N)
     path = study.csv(tmp_path / "dynamics.csv")
     with open(path, encoding="utf-8") as fh:
         lines = fh.read().splitlines()

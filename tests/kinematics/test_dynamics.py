@@ -146,25 +146,38 @@ def test_bad_input_is_a_clear_error(bennett, change, words):
     assert words in str(info.value)
 
 
-def test_joint_reactions_balance_only_with_the_right_torque(bennett, float_6r):
+@pytest.mark.parametrize("driver", [0, 1, 2, 3])
+def test_joint_reactions_balance_only_with_the_right_torque(bennett, float_6r, driver):
     """The Newton-Euler equations of every link (an independent computation) balance with
-    inverse_dynamics' torque to rounding, and not with a torque 1 % off."""
+    inverse_dynamics' torque at the driving joint to rounding, and not with a torque 1 %
+    off or at the wrong joint."""
     import dataclasses
     from kinematics.dynamics import joint_reactions
     for mechanism, scale in ((bennett, 50.0), (float_6r, 30.0)):
         bodies = _random_bodies(mechanism, seed=2)
         result = inverse_dynamics(mechanism, bodies, scale=scale, speed_rpm=20.0, samples=36,
-                                  gravity=(0.0, 0.0, -GRAVITY_MM_S2))
+                                  gravity=(0.0, 0.0, -GRAVITY_MM_S2), driving_joint=driver)
+        other = dataclasses.replace(result, driving_joint=(driver + 1) % mechanism.num_joints)
+        misplaced = joint_reactions(mechanism, bodies, scale, other).residual
         loads = joint_reactions(mechanism, bodies, scale, result)
         peak = np.abs(loads.force_N).max()
         assert loads.residual <= 1e-9 * max(peak, 1.0)
         assert loads.force_N.shape == (36, mechanism.num_joints, 3)
         wrong = dataclasses.replace(result, torque_Nmm=result.torque_Nmm * 1.01)
         assert joint_reactions(mechanism, bodies, scale, wrong).residual > 1e3 * loads.residual
+        assert misplaced > 1e3 * loads.residual
         assert np.all(loads.shear_N <= np.linalg.norm(loads.force_N, axis=-1) + 1e-12)
         factors = loads.pin_safety_factors(3.0)
         stress = 4 / 3 * loads.shear_N.max(axis=0) / (math.pi * 9.0)
         assert np.allclose(factors, 30.0 / stress)
+
+
+def test_joint_turn_signs(bennett, float_6r):
+    """Each joint's angle turns its link about its home axis, one way or the other."""
+    from kinematics.dynamics import joint_turn_signs
+    for mechanism in (bennett, float_6r):
+        signs = joint_turn_signs(mechanism)
+        assert len(signs) == mechanism.num_joints and set(signs) <= {-1.0, 1.0}
 
 
 def test_a_static_load_hangs_on_the_joints(bennett):
