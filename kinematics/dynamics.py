@@ -78,8 +78,8 @@ from .mechanism import RationalMechanism
 from .motion_study import _loop_factors
 
 __all__ = ["RigidBody", "InverseDynamics", "inverse_dynamics", "link_motion",
-           "joint_rate_ratios", "joint_turn_signs", "transmission", "LoopSingularities", "loop_singularities",
-           "JointReactions", "joint_reactions", "GRAVITY_MM_S2",
+           "joint_rate_ratios", "joint_turn_signs", "transmission", "LoopSingularities",
+           "loop_singularities", "JointReactions", "joint_reactions", "GRAVITY_MM_S2",
            "MAX_SPEED_RPM", "PLA_SHEAR_STRENGTH_MPA"]
 
 #: Standard gravity (mm/s^2).

@@ -186,10 +186,10 @@ def simulate_drive(mechanism, bodies, scale=1.0, speed_rpm=30.0, driving_joint=0
     """Drive `driving_joint` with the torque of kinematics.dynamics.inverse_dynamics for a
     constant speed_rpm, as a function of its simulated angle (module docstring), and
     simulate `turns` turns in Exudyn from the home pose at the prescribed speed: the
-    driver's angle should follow omega t.  steps: time steps (None: 3000 per turn times
-    the largest rate of another joint per unit of the driver's, which resolves the loop's
-    fastest phase: the error falls with about the third power of the step).  Returns an ExudynSimulation (max_angle_error_deg, the largest
-    deviation of the driving angle).  torque_bodies: the bodies the torque is computed for
+    driver's angle should follow omega t.  steps: time steps (None: STEPS_PER_TURN per
+    turn times the largest rate of another joint per unit of the driver's, which resolves
+    the loop's fastest phase; module docstring: accuracy).  Returns an ExudynSimulation
+    (max_angle_error_deg, the largest deviation of the driving angle).  torque_bodies: the bodies the torque is computed for
     (None: `bodies`; others show how a wrong torque fails the check).  progress: called
     with the share of the simulated time done (0..1) every 1 % of the steps; when it
     returns False the simulation stops and SimulationCancelled is raised."""
