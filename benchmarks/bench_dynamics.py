@@ -2,8 +2,9 @@
 """Inverse dynamics of the paper's prototypes (kinematics.dynamics): the driving torque over
 360 angles of the 6R and the Bennett, the joints' loads, the loop's singular configurations
 (certified where it can be), and one turn of the Exudyn forward simulation driven by that
-torque (kinematics.exudyn_model; once, it takes seconds), with the parts' mass properties
-of make demo's documents replaced by fixed bodies (10 g per link).
+torque (kinematics.exudyn_model; once: seconds for the Bennett, a minute or two for the
+6R), with the parts' mass properties of make demo's documents replaced by fixed bodies
+(10 g per link).
 
     tools/run.sh /usr/bin/python3 benchmarks/bench_dynamics.py
 

@@ -29,7 +29,8 @@ the Bennett follows within 0.005-0.01 deg at 4000 steps.  The 6R of Eq. 4 is nea
 singular configuration at 16 deg of joint 0 (its screws' sigma_5 / sigma_1 = 1e-3,
 kinematics.dynamics.loop_singularities), where joints 2 and 5 turn 11 (driven at joint 1
 or 4) to 41 (joint 0) times as fast as the driver; driven at joint 1 or 4 it follows within
-0.02-0.1 deg at 23000 steps, and more steps do not make it better (0.1 deg at 46000): the
+0.02-0.19 deg at 23000 steps depending on the masses (0.063 deg on make demo's parts), and
+more steps do not make it better (0.1 deg at 46000 where 23000 gave 0.07): the
 error comes from resolving the redundant constraint near that configuration, not from the
 step.  Spectral radius 1 (no numerical damping) stalls Newton's method there, and 0.6 or
 0.9 follow less well (0.25-0.5 deg).  Driven at joint 0 the 6R is outside 0.1 deg.  Units:
