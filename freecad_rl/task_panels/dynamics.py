@@ -54,7 +54,6 @@ class DynamicsPanel(LongWorkPanel):
     TITLE = "Dynamics study"
     ICON = "DynamicsStudy.svg"
     HELP = "dynamics"
-    FILL = True
 
     def __init__(self, doc, motion=None, run=True):
         super().__init__()
@@ -84,14 +83,14 @@ class DynamicsPanel(LongWorkPanel):
                                 "Design cell `density` gives the default")
         form.addRow("Density", self.density)
         self.layout.addLayout(form)
-        row = QtGui.QHBoxLayout()
-        self.compute_button = button("Compute", self.compute,
-                                     "The torque, power and joint loads over one turn")
-        row.addWidget(self.compute_button)
         self.add_run_buttons("Simulate in Exudyn", "Run the Exudyn forward simulation "
                              "driven by the computed torque and show the angle error",
                              "Stop the simulation")
-        self.layout.addLayout(row)
+        self.compute_button = button("Compute", self.compute,
+                                     "The torque, power and joint loads over one turn")
+        # one row: Compute, Simulate in Exudyn, Cancel
+        self.layout.itemAt(self.layout.count() - 1).layout().insertWidget(
+            0, self.compute_button)
         self.result = status_label()
         self.layout.addWidget(self.result)
         self.figure, canvas = plot_canvas()
@@ -100,7 +99,7 @@ class DynamicsPanel(LongWorkPanel):
             note.setWordWrap(True)
             self.layout.addWidget(note)
         else:
-            canvas.setMinimumHeight(360)
+            canvas.setMinimumHeight(330)
             self.layout.addWidget(canvas, 1)
         files = QtGui.QHBoxLayout()
         files.addWidget(button("Export CSV\N{HORIZONTAL ELLIPSIS}", self.export_csv,
