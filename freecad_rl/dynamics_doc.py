@@ -281,7 +281,8 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=None, driving_joint=0, density
                    payload_inertia_gmm2=None, samples=360, motion=None, simulate=False,
                    progress=None):
     """The torque that drives the document's mechanism at a constant speed_rpm of
-    `driving_joint`, with a payload_g (g) at the tool frame (+ payload_offset_mm, in the
+    `driving_joint` (or a speed profile: a function of its angle in degrees giving rpm;
+    the Exudyn check needs a constant speed), with a payload_g (g) at the tool frame (+ payload_offset_mm, in the
     tool frame's axes; payload_inertia_gmm2 about its centre), gravity (mm/s^2, document
     axes; (0, 0, 0) for none) and the parts' densities (module docstring), at `samples`
     angles of joint 0.  An argument left None takes the Design cell of that name where the
@@ -328,7 +329,7 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=None, driving_joint=0, density
         angles_deg=chosen.angles_deg, torque_Nmm=chosen.torque_Nmm, power_W=chosen.power_W,
         peak_torque_Nmm=chosen.peak_torque_Nmm, rms_torque_Nmm=chosen.rms_torque_Nmm,
         peak_power_W=chosen.peak_power_W, parts=masses, driving_joint=int(driving_joint),
-        speed_rpm=float(speed_rpm), dynamics=chosen, dead_points_deg=[[] for _ in links],
+        speed_rpm=speed_rpm if callable(speed_rpm) else float(speed_rpm), dynamics=chosen, dead_points_deg=[[] for _ in links],
         best_driving_joint=int(best), peak_torque_by_joint_Nmm=peaks,
         reactions=loads, pin_safety_factors=list(loads.pin_safety_factors(
             float(links[0].PinRadius.Value))), transmission_by_joint=worst,

@@ -412,9 +412,35 @@ def _energy_terms(motion, bodies, gravity):
     return m_total, half_dm, potential, dpotential
 
 
+def _profile_speeds(profile, driver_deg):
+    """q' (rad/s) and q'' = q' dq'/dq (rad/s^2) of a speed profile (rpm as a function of
+    the driver's angle in degrees) at the driver's angles; ValueError for a profile that
+    is not finite, exceeds MAX_SPEED_RPM, stops or turns back."""
+    step = 1e-3                                              # degrees
+
+    def rpm(angles):
+        try:
+            values = np.array([float(profile(float(a))) for a in angles])
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"the speed profile must give a number of rpm for every angle "
+                             f"(degrees): {exc}") from None
+        if not np.all(np.isfinite(values)) or np.abs(values).max() > MAX_SPEED_RPM:
+            raise ValueError(f"the speed profile must stay finite and within "
+                             f"{MAX_SPEED_RPM:g} rpm")
+        return values
+    speed = rpm(driver_deg)
+    if not (np.all(speed > 0) or np.all(speed < 0)):
+        raise ValueError("the speed profile must keep one direction and never stop")
+    slope = (rpm(driver_deg + step) - rpm(driver_deg - step)) / math.radians(2 * step)
+    to_rad_s = 2 * math.pi / 60.0
+    return speed * to_rad_s, speed * slope * to_rad_s ** 2
+
+
 def inverse_dynamics(mechanism, bodies, scale=1.0, speed_rpm=30.0, samples=360,
                      driving_joint=0, gravity=(0.0, 0.0, -GRAVITY_MM_S2)):
-    """The torque that drives the loop at a constant speed_rpm of `driving_joint` (0..N-1),
+    """The torque that drives the loop at a constant speed_rpm of `driving_joint` (0..N-1)
+    (or at a speed profile: speed_rpm a function of the driver's angle in degrees giving
+    rpm, its derivative by central differences of 0.001 deg),
     at `samples` equally spaced angles of joint 0 over one turn: bodies (RigidBody, in mm
     and g at the home pose; their links' poses scaled by `scale` mm per unit), gravity (3,)
     mm/s^2 in document axes.  For a driver other than joint 0 the coordinate changes by
@@ -429,7 +455,9 @@ def inverse_dynamics(mechanism, bodies, scale=1.0, speed_rpm=30.0, samples=360,
     for body in bodies:
         _check_body(body, links)
     real_number(scale, "the scale (mm per unit)", 0.0, 1e9, low_open=True)
-    speed = real_number(speed_rpm, "the speed (rpm)", -MAX_SPEED_RPM, MAX_SPEED_RPM)
+    profile = speed_rpm if callable(speed_rpm) else None
+    if profile is None:
+        speed = real_number(speed_rpm, "the speed (rpm)", -MAX_SPEED_RPM, MAX_SPEED_RPM)
     if not (isinstance(samples, (int, np.integer)) and 8 <= samples <= 100000):
         raise ValueError(f"samples must be a whole number 8..100000, got {samples!r}")
     if not (isinstance(driving_joint, (int, np.integer)) and 0 <= driving_joint < links):
@@ -442,17 +470,21 @@ def inverse_dynamics(mechanism, bodies, scale=1.0, speed_rpm=30.0, samples=360,
     motion = link_motion(mechanism, theta, scale)
     m, half_dm, potential, dpotential = _energy_terms(motion, bodies, gravity)
     rate, rate1 = (x[driving_joint] for x in joint_rate_ratios(mechanism, theta))
-    # the driver's angle q: dtheta/dq = 1 / rate, d2theta/dq2 = -rate1 / rate^3
-    q_dot = speed * 2 * math.pi / 60.0
+    driver = np.degrees(np.mod(np.asarray(mechanism.joint_angles(
+        mechanism.t_from_angle(theta)))[driving_joint], 2 * math.pi))
+    # the driver's angle q: its speed q' (constant, or the profile at q) and acceleration
+    # q'' = q' dq'/dq; then theta' = q' / rate, theta'' = q'' / rate - rate1 q'^2 / rate^3
+    if profile is None:
+        q_dot, q_ddot = np.full_like(theta, speed * 2 * math.pi / 60.0), np.zeros_like(theta)
+    else:
+        q_dot, q_ddot = _profile_speeds(profile, driver)
     theta_dot = q_dot / rate
-    theta_ddot = -rate1 / rate ** 3 * q_dot ** 2
+    theta_ddot = q_ddot / rate - rate1 / rate ** 3 * q_dot ** 2
     # tau_theta from Lagrange, then the driver's torque by the virtual work tau_q = tau / rate
     tau_theta = m * theta_ddot + half_dm * theta_dot ** 2 + dpotential
     torque = tau_theta / rate * _G_MM2_S2_TO_N_MM
-    driver = np.degrees(np.mod(np.asarray(mechanism.joint_angles(
-        mechanism.t_from_angle(theta)))[driving_joint], 2 * math.pi))
     return InverseDynamics(
-        angles_deg=np.degrees(theta), driver_deg=driver, speed_rad_s=np.full_like(theta, q_dot),
+        angles_deg=np.degrees(theta), driver_deg=driver, speed_rad_s=q_dot,
         inertia_gmm2=m, torque_Nmm=torque, power_W=torque * 1e-3 * q_dot,
         kinetic_J=0.5 * m * theta_dot ** 2 * _G_MM2_S2_TO_J, potential_J=potential * _G_MM2_S2_TO_J,
         driving_joint=int(driving_joint), theta_dot=theta_dot, theta_ddot=theta_ddot,

@@ -172,6 +172,41 @@ def test_joint_reactions_balance_only_with_the_right_torque(bennett, float_6r, d
         assert np.allclose(factors, 30.0 / stress)
 
 
+@pytest.mark.parametrize("driver", [0, 2])
+def test_a_speed_profile_keeps_the_power_balance(bennett, driver):
+    """With a speed that varies over the turn (rpm as a function of the driver's angle),
+    dE/dtheta = tau phi_j' (the power balance tau q' = dE/dt), and the speed is the
+    profile's."""
+    bodies = _random_bodies(bennett)
+    samples = 7200
+
+    def profile(angle_deg):
+        return 40.0 + 15.0 * math.sin(math.radians(angle_deg)) + 5.0 * math.cos(
+            math.radians(2 * angle_deg))
+    result = inverse_dynamics(bennett, bodies, scale=50.0, speed_rpm=profile,
+                              samples=samples, driving_joint=driver)
+    expected = np.array([profile(a) for a in result.driver_deg]) * 2 * math.pi / 60
+    assert np.allclose(result.speed_rad_s, expected, rtol=1e-12)
+    energy = result.kinetic_J + result.potential_J
+    step = 2 * math.pi / samples
+    slope = (np.roll(energy, -1) - np.roll(energy, 1)) / (2 * step)      # J per rad of theta
+    rate = joint_rate_ratios(bennett, np.radians(result.angles_deg))[0][driver]
+    work = result.torque_Nmm * 1e-3 * rate                              # J per rad of theta
+    assert np.abs(slope - work).max() <= 1e-4 * np.abs(work).max()
+    constant = inverse_dynamics(bennett, bodies, scale=50.0, speed_rpm=40.0, samples=samples,
+                                driving_joint=driver)
+    assert not np.allclose(constant.torque_Nmm, result.torque_Nmm)
+
+
+@pytest.mark.parametrize("profile, words", [
+    (lambda a: 0.0, "never stop"), (lambda a: math.sin(math.radians(a)), "never stop"),
+    (lambda a: float("nan"), "finite"), (lambda a: "fast", "number of rpm"),
+    (lambda a: 1e9, "finite")])
+def test_bad_speed_profiles(bennett, profile, words):
+    with pytest.raises(ValueError, match=words):
+        inverse_dynamics(bennett, _random_bodies(bennett), scale=50.0, speed_rpm=profile)
+
+
 def test_joint_turn_signs(bennett, float_6r):
     """Each joint's angle turns its link about its home axis, one way or the other."""
     from kinematics.dynamics import joint_turn_signs
