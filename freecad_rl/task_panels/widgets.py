@@ -345,6 +345,9 @@ class FitScroll(QtGui.QScrollArea):
             changed = True
         if self.fill and abs(room - self._room) > 1:
             self._room = room
+            # as high as the room, not only asking for it (FreeCAD 1.0's task box may give
+            # less than the size hint)
+            self.setMinimumHeight(room)
             self.updateGeometry()
             changed = True
         if changed:          # look again once the task view is laid out with the new height
