@@ -330,12 +330,13 @@ class FitScroll(QtGui.QScrollArea):
         if overflow > 0 and self.MIN_HEIGHT < self.maximumHeight() <= room + 1:
             self._excess += overflow
             room -= overflow
-        elif overflow == 0 and self._excess > 0:
+        elif overflow == 0 and (self._excess > 0 or self.fill):
             # room left below everything the task view shows: give back what an earlier
-            # overflow took (a transient one while the task view was laid out)
+            # overflow took (a transient one while the task view was laid out) and, when
+            # filling, take what the size hints miscount (FreeCAD 1.0 counts more)
             gap = view.viewport().height() - _shown_bottom(content)
             if gap > 8:
-                given = min(self._excess, gap - 4)
+                given = gap - 4 if self.fill else min(self._excess, gap - 4)
                 self._excess -= given
                 room += given
         room = max(room, self.MIN_HEIGHT)
