@@ -330,13 +330,12 @@ class FitScroll(QtGui.QScrollArea):
         if overflow > 0 and self.MIN_HEIGHT < self.maximumHeight() <= room + 1:
             self._excess += overflow
             room -= overflow
-        elif overflow == 0 and (self._excess > 0 or self.fill):
+        elif overflow == 0 and self._excess > 0:
             # room left below everything the task view shows: give back what an earlier
-            # overflow took (a transient one while the task view was laid out) and, when
-            # filling, take what the size hints miscount (FreeCAD 1.0 counts more)
+            # overflow took (a transient one while the task view was laid out)
             gap = view.viewport().height() - _shown_bottom(content)
             if gap > 8:
-                given = gap - 4 if self.fill else min(self._excess, gap - 4)
+                given = min(self._excess, gap - 4)
                 self._excess -= given
                 room += given
         room = max(room, self.MIN_HEIGHT)
@@ -346,9 +345,6 @@ class FitScroll(QtGui.QScrollArea):
             changed = True
         if self.fill and abs(room - self._room) > 1:
             self._room = room
-            # as high as the room, not only asking for it (FreeCAD 1.0's task box may give
-            # less than the size hint)
-            self.setMinimumHeight(room)
             self.updateGeometry()
             changed = True
         if changed:          # look again once the task view is laid out with the new height

@@ -612,6 +612,7 @@ def collision_panel(checks):
     checks["panel_bottom_gap"] = (view.viewport().height()
                                   - panel.form.mapTo(view.viewport(), QtCore.QPoint(
                                       0, panel.form.height())).y()) if view else None
+    checks["freecad_version"] = [int(x) for x in App.Version()[:2]]
     checks["fit_state"] = {"excess": panel.body._excess, "room": panel.body._room,
                            "max_height": panel.body.maximumHeight(),
                            "height": panel.body.height(),
