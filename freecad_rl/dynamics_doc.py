@@ -21,7 +21,7 @@ import numpy as np
 
 import FreeCAD as App
 
-from kinematics.dynamics import (GRAVITY_MM_S2, InverseDynamics, RigidBody,
+from kinematics.dynamics import (GRAVITY_MM_S2, InverseDynamics, RigidBody, combined_body,
                                  inverse_dynamics, joint_reactions, loop_singularities,
                                  transmission)
 from kinematics.limits import real_number
@@ -131,17 +131,6 @@ def part_masses(doc, density=None, motion=None):
     return out
 
 
-def _combine(parts, link):
-    mass = sum(p.mass_g for p in parts)
-    centre = sum(np.array(p.centre_mm) * p.mass_g for p in parts) / mass
-    inertia = np.zeros((3, 3))
-    for p in parts:
-        offset = np.array(p.centre_mm) - centre
-        inertia += np.array(p.inertia_gmm2) + p.mass_g * (offset @ offset * np.eye(3)
-                                                          - np.outer(offset, offset))
-    return RigidBody(link, float(mass), tuple(centre), tuple(map(tuple, inertia)))
-
-
 def link_bodies(masses, num_links, payload=None):
     """One RigidBody per moving link (a link and the pins it carries), plus the payload
     (a RigidBody) on its link; the base link N-1 does not move and is left out."""
@@ -149,7 +138,7 @@ def link_bodies(masses, num_links, payload=None):
     for link in range(num_links - 1):
         mine = [m for m in masses if m.link == link]
         if mine:
-            bodies.append(_combine(mine, link))
+            bodies.append(combined_body(mine, link))
     if payload is not None and payload.mass_g > 0:
         bodies.append(payload)
     return bodies
@@ -225,7 +214,8 @@ class DynamicsStudy:
     (the kinematics.dynamics.InverseDynamics), dead_points_deg (per joint as the driver:
     none, kinematics.dynamics proves it), best_driving_joint (the lowest peak torque),
     reactions (the joints' loads with that joint driving: kinematics.dynamics.
-    JointReactions, minimum-norm) and pin_safety_factors (per joint, for the Design cell pin_radius);
+    JointReactions, minimum-norm) and pin_safety_factors (per joint, for the Design cell
+    pin_radius);
     transmission_by_joint (per joint as the driver: its worst transmission over the turn,
     kinematics.dynamics.transmission), singularities (kinematics.dynamics.
     LoopSingularities: the loop's singular configurations, certified where it can be),
@@ -281,26 +271,25 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=None, driving_joint=0, density
                    payload_inertia_gmm2=None, samples=360, motion=None, simulate=False,
                    progress=None):
     """The torque that drives the document's mechanism at a constant speed_rpm of
-    `driving_joint` (or a speed profile: a function of its angle in degrees giving rpm;
-    the Exudyn check needs a constant speed), with a payload_g (g) at the tool frame (+ payload_offset_mm, in the
-    tool frame's axes; payload_inertia_gmm2 about its centre), gravity (mm/s^2, document
-    axes; (0, 0, 0) for none) and the parts' densities (module docstring), at `samples`
-    angles of joint 0.  An argument left None takes the Design cell of that name where the
-    sheet has one (density, infill, payload_g, payload_dx/dy/dz, payload_inertia, gravity:
-    a multiple of standard gravity along -z), else the default: PLA, no payload, standard
-    gravity along -z; also every joint's peak torque as the
-    driver and the best one (the lowest peak torque among the joints with the best worst
+    `driving_joint` (or a speed profile: a function of its angle in degrees giving rpm; the
+    Exudyn check needs a constant speed), with a payload_g (g) at the tool frame
+    (+ payload_offset_mm, in the tool frame's axes; payload_inertia_gmm2 about its centre),
+    gravity (mm/s^2, document axes; (0, 0, 0) for none) and the parts' densities (module
+    docstring), at `samples` angles of joint 0. An argument left None takes the Design cell
+    of that name where the sheet has one (density, infill, payload_g, payload_dx/dy/dz,
+    payload_inertia, gravity: a multiple of standard gravity along -z), else the default:
+    PLA, no payload, standard gravity along -z; also every joint's peak torque as the driver
+    and the best one (the lowest peak torque among the joints with the best worst
     transmission, within 10 %), the transmission and the loop's singular configurations.
     simulate: also run the Exudyn forward check (kinematics.exudyn_model.simulate_drive;
     RuntimeError naming the package if Exudyn is missing; progress(share) is called as it
-    goes, and returning False stops it: kinematics.exudyn_model.SimulationCancelled).  The document does not change.
-    Returns a DynamicsStudy; ValueError for bad input or a mechanism that is out of
-    date."""
-    motion, links, _ = current_mechanism(doc, motion)
+    goes, and returning False stops it: kinematics.exudyn_model.SimulationCancelled). The
+    document does not change. Returns a DynamicsStudy; ValueError for bad input or a
+    mechanism that is out of date."""
+    motion, links, sheet = current_mechanism(doc, motion)
     mechanism = motion.Proxy.mechanism(motion)
     scale = float(motion.Scale)
     masses = part_masses(doc, density, motion)
-    sheet = mechanism_parts(doc, motion)[2]
     payload = _payload(mechanism, scale, *_payload_inputs(sheet, payload_g, payload_offset_mm,
                                                           payload_inertia_gmm2))
     gravity = _gravity_input(sheet, gravity)
@@ -329,7 +318,8 @@ def dynamics_study(doc, speed_rpm=30.0, payload_g=None, driving_joint=0, density
         angles_deg=chosen.angles_deg, torque_Nmm=chosen.torque_Nmm, power_W=chosen.power_W,
         peak_torque_Nmm=chosen.peak_torque_Nmm, rms_torque_Nmm=chosen.rms_torque_Nmm,
         peak_power_W=chosen.peak_power_W, parts=masses, driving_joint=int(driving_joint),
-        speed_rpm=speed_rpm if callable(speed_rpm) else float(speed_rpm), dynamics=chosen, dead_points_deg=[[] for _ in links],
+        speed_rpm=speed_rpm if callable(speed_rpm) else float(speed_rpm), dynamics=chosen,
+        dead_points_deg=[[] for _ in links],
         best_driving_joint=int(best), peak_torque_by_joint_Nmm=peaks,
         reactions=loads, pin_safety_factors=list(loads.pin_safety_factors(
             float(links[0].PinRadius.Value))), transmission_by_joint=worst,

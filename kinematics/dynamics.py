@@ -77,7 +77,7 @@ from .limits import real_number
 from .mechanism import RationalMechanism
 from .motion_study import _loop_factors
 
-__all__ = ["RigidBody", "InverseDynamics", "inverse_dynamics", "link_motion",
+__all__ = ["RigidBody", "combined_body", "InverseDynamics", "inverse_dynamics", "link_motion",
            "joint_rate_ratios", "joint_turn_signs", "transmission", "LoopSingularities",
            "loop_singularities", "JointReactions", "joint_reactions", "GRAVITY_MM_S2",
            "MAX_SPEED_RPM", "PLA_SHEAR_STRENGTH_MPA"]
@@ -107,6 +107,23 @@ class RigidBody:
         """J = tr(I)/2 1 - I, the integral of rho x x^T about the centre (g mm^2)."""
         inertia = np.asarray(self.inertia_gmm2, dtype=float)
         return 0.5 * np.trace(inertia) * np.eye(3) - inertia
+
+
+def combined_body(parts, link):
+    """The parts (anything with mass_g, centre_mm, inertia_gmm2 about its centre, in the
+    same axes) as one RigidBody on `link`: total mass, centre of mass, and inertia about
+    that centre by the parallel-axis theorem.  Massless parts give a massless body at the
+    origin."""
+    parts = list(parts)
+    mass = float(sum(p.mass_g for p in parts))
+    centre = (sum(np.array(p.centre_mm, dtype=float) * p.mass_g for p in parts) / mass
+              if mass > 0 else np.zeros(3))
+    inertia = np.zeros((3, 3))
+    for p in parts:
+        offset = np.array(p.centre_mm, dtype=float) - centre
+        inertia += np.array(p.inertia_gmm2, dtype=float) + p.mass_g * (
+            offset @ offset * np.eye(3) - np.outer(offset, offset))
+    return RigidBody(link, mass, tuple(centre), tuple(map(tuple, inertia)))
 
 
 def _check_body(body, links):
@@ -573,9 +590,12 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
     force = np.zeros((k, links, 3))
     moment = np.zeros((k, links, 3))
     residual = 0.0
-    per_link = {}
-    for body in bodies:
-        per_link.setdefault(body.link, []).append(body)
+    # each moving link's bodies as one: kg, mm, kg m^2 about its centre
+    per_link = []
+    for link in range(links - 1):
+        body = combined_body((b for b in bodies if b.link == link), link)
+        per_link.append((body.mass_g * 1e-3, np.array(body.centre_mm),
+                         np.array(body.inertia_gmm2) * 1e-9))
     driver = int(dynamics.driving_joint)
     tau = joint_turn_signs(mechanism)[driver] * dynamics.torque_Nmm * 1e-3   # N m about u
     for s in range(k):
@@ -593,16 +613,7 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
         # unknowns per joint: f (3), mu (2, across the axis)
         size = 5 * links
         for link in range(links - 1):
-            mine = per_link.get(link, [])
-            mass_g = sum(b.mass_g for b in mine)
-            mass = mass_g * 1e-3                                     # kg
-            centre0 = (sum(np.array(b.centre_mm) * b.mass_g for b in mine) / mass_g
-                       if mass_g > 0 else np.zeros(3))               # mm
-            inertia0 = np.zeros((3, 3))
-            for b in mine:
-                off = np.array(b.centre_mm) - centre0
-                inertia0 += (np.array(b.inertia_gmm2) + b.mass_g * (off @ off * np.eye(3)
-                                                                    - np.outer(off, off))) * 1e-9
+            mass, centre0, inertia0 = per_link[link]
             rot, rot1, rot2 = r[link, s], r1[link, s], r2[link, s]
             c = rot @ centre0 + d[link, s]
             c1 = rot1 @ centre0 + d1[link, s]

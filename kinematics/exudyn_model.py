@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import (GRAVITY_MM_S2, _rotation_angle, inverse_dynamics,
+from .dynamics import (GRAVITY_MM_S2, _rotation_angle, combined_body, inverse_dynamics,
                        joint_rate_ratios, joint_turn_signs, link_motion)
 from .mechanism import RationalMechanism
 
@@ -91,29 +91,14 @@ def _import_exudyn():
     return exu, ObjectGround, RigidBodyInertia, SensorBody
 
 
-def _axis_frame(direction):
-    """A rotation matrix whose third column is `direction`."""
-    z = np.asarray(direction, dtype=float) / np.linalg.norm(direction)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
-
-
 def _link_body(bodies, link):
     """(mass kg, centre m (3,), inertia kg m^2 about the centre (3, 3)) of the bodies on
     `link` together; ValueError if they have no mass."""
-    mine = [b for b in bodies if b.link == link]
-    mass_g = sum(b.mass_g for b in mine)
-    if not mass_g > 0:
+    body = combined_body((b for b in bodies if b.link == link), link)
+    if not body.mass_g > 0:
         raise ValueError(f"link {link} has no mass: every moving link needs one")
-    centre_mm = sum(np.array(b.centre_mm, dtype=float) * b.mass_g for b in mine) / mass_g
-    inertia = np.zeros((3, 3))
-    for b in mine:
-        off = np.array(b.centre_mm, dtype=float) - centre_mm
-        inertia += np.array(b.inertia_gmm2, dtype=float) + b.mass_g * (
-            off @ off * np.eye(3) - np.outer(off, off))
-    return mass_g * 1e-3, centre_mm * 1e-3, inertia * 1e-9
+    return (body.mass_g * 1e-3, np.array(body.centre_mm) * 1e-3,
+            np.array(body.inertia_gmm2) * 1e-9)
 
 
 def _build(mechanism, bodies, scale, theta0, rate0, gravity_mm_s2):
@@ -190,8 +175,9 @@ def simulate_drive(mechanism, bodies, scale=1.0, speed_rpm=30.0, driving_joint=0
     driver's angle should follow omega t.  steps: time steps (None: STEPS_PER_TURN per
     turn times the largest rate of another joint per unit of the driver's, which resolves
     the loop's fastest phase; module docstring: accuracy).  Returns an ExudynSimulation
-    (max_angle_error_deg, the largest deviation of the driving angle).  torque_bodies: the bodies the torque is computed for
-    (None: `bodies`; others show how a wrong torque fails the check).  progress: called
+    (max_angle_error_deg, the largest deviation of the driving angle).  torque_bodies:
+    the bodies the torque is computed for (None: `bodies`; others show how a wrong torque
+    fails the check).  progress: called
     with the share of the simulated time done (0..1) every 1 % of the steps; when it
     returns False the simulation stops and SimulationCancelled is raised."""
     if not isinstance(mechanism, RationalMechanism):

@@ -28,6 +28,7 @@ from .widgets import (ERROR_COLOR, HINT_COLOR, OK_COLOR, WARNING_COLOR, active_p
 
 __all__ = ["show_error", "show_info", "show_panel", "active_panel", "error_text",
            "PolynomialPanel", "PosesPanel", "AnimatePanel", "CollisionPanel",
-           "CollisionFreePanel", "DynamicsPanel", "PhysicalModelPanel", "ExportPanel", "PathPreview",
+           "CollisionFreePanel", "DynamicsPanel", "PhysicalModelPanel", "ExportPanel",
+           "PathPreview",
            "SolutionExplorerPanel", "default_export_folder", "JOINT_STYLE_TIPS", "OK_COLOR",
            "ERROR_COLOR", "WARNING_COLOR", "HINT_COLOR"]

@@ -21,7 +21,8 @@ def headline(study):
              f"({study.peak_torque_kgcm:.2f} kg\N{MIDDLE DOT}cm), RMS "
              f"{study.rms_torque_Nmm:.1f} N\N{MIDDLE DOT}mm; peak power "
              f"{study.peak_power_W:.3g} W",
-             f"Lowest pin safety factor {study.pin_safety_factor:.3g} (PLA shear); mass {sum(p.mass_g for p in study.parts):.1f} g",
+             f"Lowest pin safety factor {study.pin_safety_factor:.3g} (PLA shear); mass "
+             f"{sum(p.mass_g for p in study.parts):.1f} g",
              f"Recommended driving joint: {study.best_driving_joint} (peak "
              f"{study.peak_torque_by_joint_Nmm[study.best_driving_joint]:.1f} "
              f"N\N{MIDDLE DOT}mm, worst transmission "
@@ -48,8 +49,9 @@ class DynamicsPanel(LongWorkPanel):
     density (g/cm^3), their defaults from the Design cells (dynamics_doc.design_inputs);
     Compute shows the headline numbers and the plot of torque, power and the joints'
     loads; Simulate in Exudyn runs the forward check; Export CSV and Save plot write
-    files.  For tests: compute(), run() (the Exudyn check), study, export_csv(path), save_plot(path), and the inputs driving_joint,
-    speed, payload, gravity, density; accept(), reject()."""
+    files.  For tests: compute(), run() (the Exudyn check), study, export_csv(path),
+    save_plot(path), and the inputs driving_joint, speed, payload, gravity, density;
+    accept(), reject()."""
 
     TITLE = "Dynamics study"
     ICON = "DynamicsStudy.svg"

@@ -27,8 +27,8 @@ class PhysicalModelPanel(Panel):
     spin box or of a slider moved by keys or wheel.  Not during a drag: FreeCAD's progress
     bar drops mouse input during a long recompute, which would end the drag short of the
     mouse.  Errors name the joints by number.  OK also stores the connection points in the
-    Motion driver's mechanism data; Cancel restores the cells.  For tests: set_value(link, which, mm), apply_changes(), status_ok, accept(),
-    reject()."""
+    Motion driver's mechanism data; Cancel restores the cells.  For tests:
+    set_value(link, which, mm), apply_changes(), status_ok, accept(), reject()."""
 
     TITLE = "Edit physical model"
     ICON = "EditPhysicalModel.svg"

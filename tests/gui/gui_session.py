@@ -1373,8 +1373,8 @@ def dynamics_panel(checks):
 
 STEPS = [activate, inactive_without_document, open_and_save, polynomial_panel, poses_panel,
          animate_panel, collision_panel, collision_free_command, physical_model_panel,
-         dynamics_panel, export_command, export_panel, run_command, two_mechanisms, panels_in_a_small_window,
-         final_states]
+         dynamics_panel, export_command, export_panel, run_command, two_mechanisms,
+         panels_in_a_small_window, final_states]
 
 
 start(STEPS)

@@ -36,8 +36,8 @@ STEPS = ["activate", "inactive_without_document", "open_and_save", "polynomial_p
          "two_mechanisms", "panels_in_a_small_window", "final_states", "done"]
 COMMANDS = ["RL_OpenMechanism", "RL_SaveMechanism", "RL_NewFromPolynomial", "RL_NewFromPoses",
             "RL_Animate", "RL_CollisionCheck", "RL_MakeCollisionFree", "RL_EditPhysicalModel",
-            "RL_DynamicsStudy", "RL_Export", "RL_ExportAnimation", "RL_ToolPathCurve", "RL_PoseFrames",
-            "RL_AddPose", "RL_Synthesis", "RL_SolutionExplorer"]
+            "RL_DynamicsStudy", "RL_Export", "RL_ExportAnimation", "RL_ToolPathCurve",
+            "RL_PoseFrames", "RL_AddPose", "RL_Synthesis", "RL_SolutionExplorer"]
 #: Active only where the document has Pose objects / a Synthesis feature.
 SYNTHESIS_COMMANDS = ("RL_Synthesis", "RL_SolutionExplorer")
 PANEL_COMMANDS = ["RL_NewFromPolynomial", "RL_NewFromPoses", "RL_Animate",

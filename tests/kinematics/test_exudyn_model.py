@@ -2,8 +2,8 @@
 """kinematics.exudyn_model: Exudyn's forward simulation against kinematics.dynamics, two
 independent computations.  Driven by the computed torque, the loop follows the prescribed
 constant speed within 0.1 deg over a full turn (the Bennett here; the 6R on its real parts
-in tests/freecad/test_dynamics_doc.py); released from rest under gravity it keeps its total energy within 0.1 %
-over one second; bad input and a missing Exudyn give clear errors."""
+in tests/freecad/test_dynamics_doc.py); released from rest under gravity it keeps its
+total energy within 0.1 % over one second; bad input and a missing Exudyn give clear errors."""
 
 import math
 import os
