@@ -563,6 +563,13 @@ def joint_turn_signs(mechanism):
     return signs
 
 
+def _across(u):
+    """Two unit vectors that complete the unit vector u to a right-handed frame."""
+    e1 = np.cross(u, [1.0, 0.0, 0.0] if abs(u[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    return e1, np.cross(u, e1)
+
+
 def joint_reactions(mechanism, bodies, scale, dynamics):
     """The joint loads along an inverse_dynamics result (same bodies and scale): the
     Newton-Euler equations of every moving link (forces and moments about its centre of
@@ -589,6 +596,7 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
     length = float(scale)
     force = np.zeros((k, links, 3))
     moment = np.zeros((k, links, 3))
+    axis_dirs = np.zeros((k, links, 3))
     residual = 0.0
     # each moving link's bodies as one: kg, mm, kg m^2 about its centre
     per_link = []
@@ -601,7 +609,7 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
     for s in range(k):
         # the joint axes now: joint j moves with link j-1 (base for j = 0)
         carriers = [links - 1] + list(range(links - 1))
-        points, dirs = [], []
+        points, dirs, across = [], [], []
         for j in range(links):
             c = carriers[j]
             u0, m0 = axes_home[j, :3], axes_home[j, 3:]
@@ -609,6 +617,7 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
             rot = r[c, s]
             points.append((rot @ p0 + d[c, s]) * 1e-3)          # m
             dirs.append(rot @ u0)
+            across.append(_across(dirs[-1]))
         rows, rhs = [], []
         # unknowns per joint: f (3), mu (2, across the axis)
         size = 5 * links
@@ -630,10 +639,7 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
             block_m = np.zeros((3, size))
             drive = np.zeros(3)
             for j, sign in ((link, 1.0), (link + 1, -1.0)):   # joint link: on it; link+1: from it
-                u = dirs[j]
-                e1 = np.cross(u, [1.0, 0.0, 0.0] if abs(u[0]) < 0.9 else [0.0, 1.0, 0.0])
-                e1 /= np.linalg.norm(e1)
-                e2 = np.cross(u, e1)
+                u, (e1, e2) = dirs[j], across[j]
                 arm = points[j] - centre
                 cross = np.array([[0, -arm[2], arm[1]], [arm[2], 0, -arm[0]],
                                   [-arm[1], arm[0], 0]])
@@ -650,14 +656,10 @@ def joint_reactions(mechanism, bodies, scale, dynamics):
         solution, *_ = np.linalg.lstsq(matrix, vector, rcond=1e-10)
         residual = max(residual, float(np.abs(matrix @ solution - vector).max()))
         for j in range(links):
-            u = dirs[j]
-            e1 = np.cross(u, [1.0, 0.0, 0.0] if abs(u[0]) < 0.9 else [0.0, 1.0, 0.0])
-            e1 /= np.linalg.norm(e1)
-            e2 = np.cross(u, e1)
+            e1, e2 = across[j]
+            axis_dirs[s, j] = dirs[j]
             force[s, j] = solution[5 * j:5 * j + 3]
             moment[s, j] = (solution[5 * j + 3] * e1 + solution[5 * j + 4] * e2) * length
-    dirs_all = np.stack([[r[([links - 1] + list(range(links - 1)))[j], s] @ axes_home[j, :3]
-                          for j in range(links)] for s in range(k)])
-    along = (force * dirs_all).sum(-1, keepdims=True)
-    shear = np.linalg.norm(force - along * dirs_all, axis=-1)
+    along = (force * axis_dirs).sum(-1, keepdims=True)
+    shear = np.linalg.norm(force - along * axis_dirs, axis=-1)
     return JointReactions(force, moment, shear, residual)
